@@ -1,0 +1,20 @@
+# One Google Benchmark program per module folder (benchmarks/<module>/*.cpp -> bench_<module>).
+# Run from the repository root: `build/benchmarks/bench_inference --benchmark_repetitions=5`.
+find_package(benchmark REQUIRED)
+file(GLOB SCENELAB_BENCH_DIRS LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(dir ${SCENELAB_BENCH_DIRS})
+  if(NOT IS_DIRECTORY ${dir})
+    continue()
+  endif()
+  get_filename_component(module ${dir} NAME)
+  file(GLOB sources CONFIGURE_DEPENDS ${dir}/*.cpp)
+  if(NOT sources)
+    continue()
+  endif()
+  add_executable(bench_${module} ${sources})
+  target_link_libraries(bench_${module} PRIVATE scenelab benchmark::benchmark ${SCENELAB_PRIVATE_LIBS}
+                                                ${SCENELAB_BENCH_EXTRA_LIBS_${module}})
+  target_include_directories(bench_${module} SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+  target_compile_definitions(bench_${module} PRIVATE SCENELAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  scenelab_target_warnings(bench_${module})
+endforeach()
