@@ -13,7 +13,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(Boost 1.74 REQUIRED)
 find_package(GLPK REQUIRED)
-find_package(PCL 1.13 REQUIRED COMPONENTS common io search kdtree)
+find_package(PCL 1.13 REQUIRED COMPONENTS common io search kdtree features segmentation)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 
@@ -21,3 +21,7 @@ set(SCENELAB_PUBLIC_OPENCV opencv_core opencv_imgproc)
 set(SCENELAB_PRIVATE_LIBS pcl_common pcl_io pcl_search pcl_kdtree opencv_imgcodecs GLPK::GLPK
     nlohmann_json::nlohmann_json)
 string(REPLACE " " ";" PCL_DEFINITIONS_LIST "${PCL_DEFINITIONS}")
+
+# Baselines that benchmarks compare against (never linked into the library).
+set(SCENELAB_BENCH_EXTRA_LIBS_segmentation pcl_features pcl_segmentation)
+set(SCENELAB_TEST_EXTRA_LIBS_segmentation pcl_features pcl_segmentation)

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The whole test suite, as CI runs it: install what is missing, check formatting, build with
 # -Werror and run every test; then the same suite built with AddressSanitizer and
-# UndefinedBehaviorSanitizer. Exits non-zero on the first failure.
+# UndefinedBehaviorSanitizer. Exits non-zero on the first failure. Tests whose suite name holds
+# "Slow" (real-data training runs, over 10 s in Release) run in the release pass only.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup-debian.sh
@@ -21,4 +22,4 @@ SCENELAB_BUILD_DIR=build-asan bash scripts/build.sh -DCMAKE_BUILD_TYPE=RelWithDe
   -DSCENELAB_SANITIZE=address,undefined -DSCENELAB_BUILD_BENCHMARKS=OFF
 export ASAN_OPTIONS=detect_leaks=0:abort_on_error=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-(cd build-asan && ctest --output-on-failure -j "$(nproc)" --timeout 1800 -LE "package|slow")
+(cd build-asan && ctest --output-on-failure -j "$(nproc)" --timeout 1800 -LE package -E Slow)

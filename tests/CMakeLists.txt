@@ -15,7 +15,7 @@ foreach(dir ${SCENELAB_TEST_DIRS})
   endif()
   add_executable(test_${module} ${sources})
   target_link_libraries(test_${module} PRIVATE scenelab GTest::gtest GTest::gmock GTest::gtest_main
-                                               ${SCENELAB_PRIVATE_LIBS})
+                                               ${SCENELAB_PRIVATE_LIBS} ${SCENELAB_TEST_EXTRA_LIBS_${module}})
   target_include_directories(test_${module} SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
   target_include_directories(test_${module} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(test_${module} PRIVATE

@@ -20,6 +20,8 @@ struct SegmentScene {
   Eigen::MatrixXd node_features;  ///< N x F_node (raw, or binned 0/1 indicators)
   std::vector<Edge> edges;        ///< directed, node indices (not segment ids)
   Eigen::MatrixXd edge_features;  ///< E x F_edge (raw or binned); 0 columns when absent
+  Eigen::MatrixXd raw_node_features;  ///< N x 52 raw Cornell features when node_features are
+                                      ///< binned and the raw values are known; else 0 columns
 
   int num_nodes() const { return static_cast<int>(segment_ids.size()); }
   int num_edges() const { return static_cast<int>(edges.size()); }
