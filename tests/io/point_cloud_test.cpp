@@ -29,9 +29,8 @@ TEST(PointCloudRead, MosdFrameIsOrganizedWithLabels) {
   EXPECT_EQ(s.height, 480);
   EXPECT_TRUE(s.has_rgb());
   ASSERT_TRUE(s.has_labels());
-  const std::size_t valid = s.valid_points();
-  EXPECT_GT(valid, 10000u);
-  EXPECT_LT(valid, s.size());
+  // Counted independently of PCL by a small Python LZF decoder over the raw file.
+  EXPECT_EQ(s.valid_points(), 182292u);
   // Label 0 marks exactly the invalid (NaN) points in mOSD.
   std::set<int> labels;
   for (std::size_t i = 0; i < s.size(); ++i) {
