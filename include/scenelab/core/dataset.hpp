@@ -17,9 +17,9 @@ struct SegmentScene {
   std::string name;              ///< e.g. "datas_1" or "scene 3"
   std::vector<int> segment_ids;  ///< id of node n (as in the source data)
   std::vector<int> labels;  ///< class of node n (0-based), kNone-like -1 when outside the classes
-  Eigen::MatrixXd node_features;  ///< N x F_node (raw, or binned 0/1 indicators)
-  std::vector<Edge> edges;        ///< directed, node indices (not segment ids)
-  Eigen::MatrixXd edge_features;  ///< E x F_edge (raw or binned); 0 columns when absent
+  Eigen::MatrixXd node_features;      ///< N x F_node (raw, or binned 0/1 indicators)
+  std::vector<Edge> edges;            ///< directed, node indices (not segment ids)
+  Eigen::MatrixXd edge_features;      ///< E x F_edge (raw or binned); 0 columns when absent
   Eigen::MatrixXd raw_node_features;  ///< N x 52 raw Cornell features when node_features are
                                       ///< binned and the raw values are known; else 0 columns
 
