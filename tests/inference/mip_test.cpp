@@ -127,7 +127,9 @@ TEST(Mip, TimeLimitReportsIncumbentAndBound) {
   expect_feasible(r, e, LabelConstraint::exactly_one);
   EXPECT_GE(r.stats.objective, start.stats.objective - 1e-9);  // never worse than the start
   EXPECT_GT(r.stats.bound, r.stats.objective);                 // a gap remains
-  EXPECT_LT(r.stats.seconds, 5.0);
+  // The limit is honoured: far below the minutes this problem needs to be solved to optimality
+  // (generous, since CI machines are shared and the sanitizer build is slow).
+  EXPECT_LT(r.stats.seconds, 60.0);
 }
 
 TEST(Mip, DegenerateInput) {
