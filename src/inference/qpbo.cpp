@@ -2,6 +2,7 @@
 // posiform of -f, see docs/inference.md) in a compressed-sparse-row layout whose buffers live in
 // the solver and are reused across calls, runs Boost.Graph's Boykov-Kolmogorov or push-relabel
 // max-flow, and reads the half-integral solution from the source side of the minimum cut.
+#include <algorithm>
 #include <boost/graph/boykov_kolmogorov_max_flow.hpp>
 #include <boost/graph/compressed_sparse_row_graph.hpp>
 #include <boost/graph/push_relabel_max_flow.hpp>
@@ -19,6 +20,7 @@ using Graph =
     boost::compressed_sparse_row_graph<boost::directedS, boost::no_property, boost::no_property,
                                        boost::no_property, Vertex, Vertex>;
 using EdgeDesc = boost::graph_traits<Graph>::edge_descriptor;
+constexpr Vertex kNoArc = ~Vertex{0};
 
 }  // namespace
 
@@ -31,7 +33,7 @@ struct QpboSolver::Buffers {
   std::vector<double> capacity, residual;
   std::vector<EdgeDesc> reverse;
   // Per vertex.
-  std::vector<Vertex> fill;
+  std::vector<Vertex> fill, sink_arc;
   std::vector<EdgeDesc> pred;
   std::vector<boost::default_color_type> color;
   std::vector<long> distance;
@@ -131,27 +133,55 @@ Labeling QpboSolver::solve(const Energy& energy) {
     b.reverse[backward] = EdgeDesc(from, forward);
   }
 
+  // Greedy start: push flow along every source -> a -> b -> sink path, and hand Boost the
+  // residual network (capacity minus this flow, reverse arcs credited). The max-flow of the
+  // residual network plus this flow is the max-flow of the original, and the final residual
+  // graph is the same, so the cut reading below is unchanged. On dense score blocks this
+  // carries most of the flow and leaves Boost a few augmentations.
   double flow = 0.0;
+  b.sink_arc.assign(num_vertices, kNoArc);
+  for (Vertex a = 0; a < 2 * V; ++a)
+    for (Vertex x = rowstart[a]; x < rowstart[a + 1]; ++x)
+      if (column[x] == sink && b.capacity[x] > 0) b.sink_arc[a] = x;
+  for (Vertex x = rowstart[source]; x < rowstart[source + 1]; ++x) {
+    const Vertex a = column[x];
+    for (Vertex y = rowstart[a]; y < rowstart[a + 1] && b.capacity[x] > 0; ++y) {
+      const Vertex c = column[y];
+      const Vertex z = b.sink_arc[c];
+      if (z == kNoArc || b.capacity[y] <= 0 || b.capacity[z] <= 0) continue;
+      const double delta = std::min({b.capacity[x], b.capacity[y], b.capacity[z]});
+      b.capacity[x] -= delta;
+      b.capacity[b.reverse[x].idx] += delta;
+      b.capacity[y] -= delta;
+      b.capacity[b.reverse[y].idx] += delta;
+      b.capacity[z] -= delta;
+      b.capacity[b.reverse[z].idx] += delta;
+      flow += delta;
+    }
+  }
+
   if (V > 0) {
     const auto edge_index = get(boost::edge_index, b.graph);
     const auto vertex_index = get(boost::vertex_index, b.graph);
     auto capacity = boost::make_iterator_property_map(b.capacity.begin(), edge_index);
     auto residual = boost::make_iterator_property_map(b.residual.begin(), edge_index);
     auto reverse = boost::make_iterator_property_map(b.reverse.begin(), edge_index);
+    double rest = 0.0;
     if (params_.algorithm == MaxFlowAlgorithm::boykov_kolmogorov) {
       b.pred.resize(num_vertices);
       b.color.resize(num_vertices);
       b.distance.resize(num_vertices);
-      flow = boost::boykov_kolmogorov_max_flow(
+      rest = boost::boykov_kolmogorov_max_flow(
           b.graph, capacity, residual, reverse,
           boost::make_iterator_property_map(b.pred.begin(), vertex_index),
           boost::make_iterator_property_map(b.color.begin(), vertex_index),
           boost::make_iterator_property_map(b.distance.begin(), vertex_index), vertex_index, source,
           sink);
     } else {
-      flow = boost::push_relabel_max_flow(b.graph, source, sink, capacity, residual, reverse,
+      rest = boost::push_relabel_max_flow(b.graph, source, sink, capacity, residual, reverse,
                                           vertex_index);
     }
+    flow += rest;
   }
 
   // The minimum cut whose source side is everything reachable from the source in the residual

@@ -17,9 +17,9 @@ enum class MaxFlowAlgorithm { boykov_kolmogorov, push_relabel };
 const char* to_string(MaxFlowAlgorithm algorithm);
 
 struct QpboParams {
-  /// Boykov-Kolmogorov measured faster on the Cornell home scenes and on synthetic graphs
+  /// Push-relabel measured about 3x faster than Boykov-Kolmogorov on the Cornell home scenes
   /// (docs/results.md, "Inference").
-  MaxFlowAlgorithm algorithm = MaxFlowAlgorithm::boykov_kolmogorov;
+  MaxFlowAlgorithm algorithm = MaxFlowAlgorithm::push_relabel;
 };
 
 /// Solves the roof dual of max f(y) over y in {0,1}^{N x K} (no label constraint). Keeps its flow
