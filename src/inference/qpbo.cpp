@@ -137,13 +137,16 @@ Labeling QpboSolver::solve(const Energy& energy) {
   // residual network (capacity minus this flow, reverse arcs credited). The max-flow of the
   // residual network plus this flow is the max-flow of the original, and the final residual
   // graph is the same, so the cut reading below is unchanged. On dense score blocks this
-  // carries most of the flow and leaves Boost a few augmentations.
+  // carries about three quarters of the flow. Only for Boykov-Kolmogorov: Boost's push-relabel
+  // assumes zero-capacity reverse arcs (its preflow-to-flow conversion gives wrong residuals
+  // otherwise; the tests caught it).
   double flow = 0.0;
   b.sink_arc.assign(num_vertices, kNoArc);
   for (Vertex a = 0; a < 2 * V; ++a)
     for (Vertex x = rowstart[a]; x < rowstart[a + 1]; ++x)
       if (column[x] == sink && b.capacity[x] > 0) b.sink_arc[a] = x;
-  for (Vertex x = rowstart[source]; x < rowstart[source + 1]; ++x) {
+  const bool greedy_start = params_.algorithm == MaxFlowAlgorithm::boykov_kolmogorov;
+  for (Vertex x = rowstart[source]; greedy_start && x < rowstart[source + 1]; ++x) {
     const Vertex a = column[x];
     for (Vertex y = rowstart[a]; y < rowstart[a + 1] && b.capacity[x] > 0; ++y) {
       const Vertex c = column[y];
