@@ -7,7 +7,6 @@
 #include <cmath>
 #include <map>
 #include <optional>
-#include <regex>
 #include <set>
 #include <unordered_map>
 
@@ -395,6 +394,20 @@ std::vector<Fold> read_folds(const fs::path& folder, const std::map<std::string,
   return folds;
 }
 
+// True when `name` is "datas_<n>.txt" (n decimal); sets n. (No std::regex: GCC 12 warns inside
+// it under the sanitizers.)
+bool parse_datas_name(const std::string& name, int& n) {
+  const std::string_view prefix = "datas_", suffix = ".txt";
+  if (name.size() <= prefix.size() + suffix.size() || name.rfind(prefix, 0) != 0 ||
+      name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0)
+    return false;
+  const std::string_view digits =
+      std::string_view(name).substr(prefix.size(), name.size() - prefix.size() - suffix.size());
+  for (char c : digits)
+    if (c < '0' || c > '9') return false;
+  return parse_int(digits, n);
+}
+
 }  // namespace
 
 bool is_cornell_folder(const fs::path& folder) {
@@ -403,9 +416,9 @@ bool is_cornell_folder(const fs::path& folder) {
     return false;
   if (fs::is_regular_file(folder / "nodefeats.tsv", ec)) return true;
   if (!fs::is_directory(folder / "scenes", ec)) return false;
-  static const std::regex kDatas(R"(datas_\d+\.txt)");
+  int n = 0;
   for (const auto& entry : fs::directory_iterator(folder / "scenes", ec))
-    if (std::regex_match(entry.path().filename().string(), kDatas)) return true;
+    if (parse_datas_name(entry.path().filename().string(), n)) return true;
   return false;
 }
 
@@ -501,13 +514,13 @@ SegmentDataset read_cornell(const fs::path& folder_in) {
   const bool has_table = fs::is_regular_file(tsv, ec);
 
   if (fs::is_directory(folder / "scenes", ec)) {
-    static const std::regex kDatas(R"(datas_(\d+)\.txt)");
     std::vector<std::pair<int, fs::path>> files;
-    for (const auto& entry : fs::directory_iterator(folder / "scenes")) {
-      std::smatch m;
-      const std::string name = entry.path().filename().string();
-      if (std::regex_match(name, m, kDatas)) files.emplace_back(std::stoi(m[1]), entry.path());
+    for (const auto& entry : fs::directory_iterator(folder / "scenes", ec)) {
+      int n = 0;
+      if (parse_datas_name(entry.path().filename().string(), n))
+        files.emplace_back(n, entry.path());
     }
+    if (ec) throw IoError("cannot list the folder: " + ec.message(), (folder / "scenes").string());
     std::sort(files.begin(), files.end());
     std::map<std::string, int> index;
     std::optional<int> assoc;

@@ -171,6 +171,11 @@ PcdHeader parse_pcd_header(const std::string& bytes, const fs::path& file) {
       throw ParseError("field '" + h.fields[i] + "' appears twice", f);
   }
   if (h.height < 1) throw ParseError("HEIGHT must be at least 1", f);
+  constexpr long long kMaxSide = std::numeric_limits<std::int32_t>::max();
+  if (h.width > kMaxSide || h.height > kMaxSide || h.width * h.height > kMaxSide)
+    throw ParseError("WIDTH x HEIGHT " + std::to_string(h.width) + "x" + std::to_string(h.height) +
+                         " exceeds 2^31 points",
+                     f);
   if (h.points < 0) h.points = h.width * h.height;
   if (h.points != h.width * h.height)
     throw ParseError("POINTS " + std::to_string(h.points) +
@@ -253,6 +258,7 @@ struct PlyHeader {
   std::string format;
   long long vertices = -1;
   std::vector<std::string> vertex_properties;
+  std::vector<std::string> vertex_types;
   std::size_t vertex_bytes = 0;  // binary: bytes per vertex (0 when a list property is present)
   std::size_t data_offset = 0;
   std::size_t bytes_before_vertices = 0;  // binary: fixed-size elements before "vertex"
@@ -267,6 +273,17 @@ int ply_type_size(const std::string& t) {
   for (const auto& [name, size] : kTypes)
     if (t == name) return size;
   return 0;
+}
+
+// Value range of a PLY integer type; {0, 0} for floating-point types.
+std::pair<double, double> ply_integer_range(const std::string& t) {
+  if (t == "char" || t == "int8") return {-128, 127};
+  if (t == "uchar" || t == "uint8") return {0, 255};
+  if (t == "short" || t == "int16") return {-32768, 32767};
+  if (t == "ushort" || t == "uint16") return {0, 65535};
+  if (t == "int" || t == "int32") return {-2147483648.0, 2147483647.0};
+  if (t == "uint" || t == "uint32") return {0, 4294967295.0};
+  return {0, 0};
 }
 
 PlyHeader parse_ply_header(const std::string& bytes, const fs::path& file) {
@@ -325,7 +342,17 @@ PlyHeader parse_ply_header(const std::string& bytes, const fs::path& file) {
         const int s = ply_type_size(std::string(tok[1]));
         if (!s) throw ParseError("unknown PLY property type '" + std::string(tok[1]) + "'", where);
         element_bytes += static_cast<std::size_t>(s);
-        if (element == "vertex") h.vertex_properties.emplace_back(tok[2]);
+        if (element == "vertex") {
+          const std::string type(tok[1]), name(tok[2]);
+          // PCL packs colour channels into 8 bits and silently truncates wider values.
+          if ((name == "red" || name == "green" || name == "blue" || name == "alpha") &&
+              type != "uchar" && type != "uint8")
+            throw ParseError("colour property '" + name + "' has type " + type +
+                                 " (only uchar/uint8 colour is supported)",
+                             where);
+          h.vertex_properties.push_back(name);
+          h.vertex_types.push_back(type);
+        }
       } else {
         throw ParseError("malformed property line", where);
       }
@@ -374,10 +401,17 @@ PlyHeader parse_ply_header(const std::string& bytes, const fs::path& file) {
         throw ParseError("vertex has " + std::to_string(tok.size()) + " values, header gives " +
                              std::to_string(h.vertex_properties.size()),
                          io_detail::at_line(file, line_no2));
-      for (auto t : tok) {
+      for (std::size_t k = 0; k < tok.size(); ++k) {
         double d = 0;
-        if (!parse_double(t, d) && lower(std::string(t)) != "nan")
-          throw ParseError("value '" + std::string(t) + "' is not a number",
+        const std::string t(tok[k]);
+        if (!parse_double(t, d) && lower(t) != "nan")
+          throw ParseError(
+              "value '" + t + "' of property '" + h.vertex_properties[k] + "' is not a number",
+              io_detail::at_line(file, line_no2));
+        const auto [lo, hi] = ply_integer_range(h.vertex_types[k]);
+        if (lo < hi && (!(d >= lo && d <= hi) || d != std::floor(d)))
+          throw ParseError("value '" + t + "' of property '" + h.vertex_properties[k] +
+                               "' is not a " + h.vertex_types[k],
                            io_detail::at_line(file, line_no2));
       }
       ++rows;
@@ -556,7 +590,11 @@ Scene scene_from_cloud2(const pcl::PCLPointCloud2& c, const Eigen::Vector4f& ori
         const std::uint8_t* p = base + i * c.point_step;
         auto ch = [&](const pcl::PCLPointField* f) {
           const double v = scalar_at(p + f->offset, f->datatype);
-          return static_cast<std::uint8_t>(std::clamp(v, 0.0, 255.0));
+          if (!std::isfinite(v) || v < 0 || v > 255 || v != std::floor(v))
+            throw ParseError("colour field '" + f->name + "' of point " + std::to_string(i) +
+                                 " is not an integer in 0..255",
+                             fname);
+          return static_cast<std::uint8_t>(v);
         };
         s.rgb[i] = {ch(fr), ch(fg), ch(fb)};
       }

@@ -325,6 +325,40 @@ TEST_F(PointCloudBad, PlyWithoutCoordinates) {
       "end_header\n1 2\n",
       "no 'z' property", "bad.ply");
 }
+TEST_F(PointCloudBad, PlyWithFacesReadsVertices) {
+  const fs::path p = dir_.path() / "mesh.ply";
+  test::write_file(p,
+                   "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\n"
+                   "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+                   "end_header\n1 2 3\n4 5 6\n2 0 1\n");
+  EXPECT_EQ(read_point_cloud(p).size(), 2u);
+}
+TEST_F(PointCloudBad, PlyFaceDisagreesWithItsCount) {
+  expect(
+      "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\n"
+      "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+      "end_header\n1 2 3\n4 5 6\n3 0 1\n",
+      "PCL could not read", "bad.ply");
+}
+TEST_F(PointCloudBad, HugeDimensions) {
+  Header h;
+  h.width = 4000000000L;
+  expect(h.text(), "WIDTH");
+}
+TEST_F(PointCloudBad, PlyColourOutOfRange) {
+  expect(
+      "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
+      "property float z\nproperty short red\nproperty short green\nproperty short blue\n"
+      "end_header\n1 2 3 300 0 0\n",
+      "colour property 'red' has type short", "bad.ply");
+}
+TEST_F(PointCloudBad, PlyValueOutOfItsTypeRange) {
+  expect(
+      "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
+      "property float z\nproperty uchar red\nproperty uchar green\nproperty uchar blue\n"
+      "end_header\n1 2 3 256 0 0\n",
+      "value '256' of property 'red' is not a uchar", "bad.ply");
+}
 TEST_F(PointCloudBad, PlyNotAPly) { expect("plx\n", "not a PLY file", "bad.ply"); }
 
 }  // namespace
