@@ -6,13 +6,12 @@
 
 #include <cmath>
 #include <cstdint>
-#include <fstream>
 #include <map>
 #include <random>
-#include <sstream>
 #include <string>
 #include <vector>
 
+#include "scenelab/core/dataset.hpp"
 #include "scenelab/core/energy.hpp"
 #include "scenelab/core/error.hpp"
 #include "scenelab/core/label_set.hpp"
@@ -34,7 +33,26 @@ struct RandomModelParams {
   double unary_scale = 1.0;
   double pairwise_scale = 0.25;  ///< ~16 incident edges per node: their sum is comparable to u
   double assoc_mean = 0.3;       ///< object-associative pairs lean positive (same object)
+  // Mean number of active indicators per node / associative / non-associative edge block, so
+  // that w . x has the scale above; the same for every scene (one model), from the whole set.
+  double node_ones = 1, assoc_ones = 1, non_ones = 1;
 };
+
+/// The model scale of `p` with the active-indicator counts measured over all `graphs`.
+inline RandomModelParams calibrated(RandomModelParams p, const std::vector<BinnedGraph>& graphs) {
+  double nodes = 0, edges = 0, node_sum = 0, assoc_sum = 0, non_sum = 0;
+  for (const BinnedGraph& g : graphs) {
+    nodes += static_cast<double>(g.node_x.rows());
+    edges += static_cast<double>(g.edge_x.rows());
+    node_sum += g.node_x.sum();
+    assoc_sum += g.edge_x.leftCols(g.assoc_columns).sum();
+    non_sum += g.edge_x.rightCols(g.edge_x.cols() - g.assoc_columns).sum();
+  }
+  p.node_ones = std::max(1.0, node_sum / std::max(1.0, nodes));
+  p.assoc_ones = std::max(1.0, assoc_sum / std::max(1.0, edges));
+  p.non_ones = std::max(1.0, non_sum / std::max(1.0, edges));
+  return p;
+}
 
 /// u_ik = w_k . x_i, p_e(l,k) = [l,k same object] a_lk . x_e(assoc) + b_lk . x_e(non-assoc), with
 /// Gaussian w, a, b scaled by the number of active indicators so entries have the given scale.
@@ -45,9 +63,7 @@ inline Energy random_model_energy(const BinnedGraph& g, const LabelSet& labels,
   const int A = g.assoc_columns;
   std::mt19937_64 rng(p.seed);
   std::normal_distribution<double> normal(0.0, 1.0);
-  const double node_ones = std::max(1.0, g.node_x.mean() * F);
-  const double assoc_ones = std::max(1.0, g.edge_x.leftCols(A).mean() * A);
-  const double non_ones = std::max(1.0, g.edge_x.rightCols(G - A).mean() * (G - A));
+  const double node_ones = p.node_ones, assoc_ones = p.assoc_ones, non_ones = p.non_ones;
   Eigen::MatrixXd w(K, F), a(K * K, A), b(K * K, G - A);
   for (int r = 0; r < K; ++r)
     for (int c = 0; c < F; ++c) w(r, c) = p.unary_scale * normal(rng) / std::sqrt(node_ones);
@@ -55,8 +71,7 @@ inline Energy random_model_energy(const BinnedGraph& g, const LabelSet& labels,
     for (int c = 0; c < A; ++c)
       a(r, c) = p.pairwise_scale * (p.assoc_mean / std::sqrt(assoc_ones) + normal(rng)) /
                 std::sqrt(assoc_ones);
-    for (int c = 0; c < G - A; ++c)
-      b(r, c) = p.pairwise_scale * normal(rng) / std::sqrt(non_ones);
+    for (int c = 0; c < G - A; ++c) b(r, c) = p.pairwise_scale * normal(rng) / std::sqrt(non_ones);
   }
   Energy e(N, K, g.edges);
   e.unary = g.node_x * w.transpose();
@@ -70,17 +85,27 @@ inline Energy random_model_energy(const BinnedGraph& g, const LabelSet& labels,
   return e;
 }
 
-/// Synthetic: N segments, K labels, each node with about `out_degree` out-edges to random
-/// others (both directions are then present for most pairs, as in the Cornell graphs), scores
-/// of the same scale as random_model_energy.
-inline Energy synthetic_energy(int n, int k, int out_degree, std::uint64_t seed) {
+/// Synthetic: N segments, each node with about `out_degree` out-edges to random others (both
+/// directions added, as in the Cornell graphs), node and edge feature rows drawn from the real
+/// scenes in `pool`, so that random_model_energy gives scores like on the real graphs.
+inline BinnedGraph synthetic_graph(int n, int out_degree, std::uint64_t seed,
+                                   const std::vector<BinnedGraph>& pool) {
   std::mt19937_64 rng(seed);
-  std::normal_distribution<double> normal(0.0, 1.0);
   std::uniform_int_distribution<int> node(0, std::max(0, n - 1));
+  std::vector<std::pair<int, int>> rows_n, rows_e;  // (graph, row) of every real node and edge
+  for (int g = 0; g < static_cast<int>(pool.size()); ++g) {
+    for (int r = 0; r < pool[g].node_x.rows(); ++r) rows_n.push_back({g, r});
+    for (int r = 0; r < pool[g].edge_x.rows(); ++r) rows_e.push_back({g, r});
+  }
+  if (rows_n.empty() || rows_e.empty()) throw InvalidArgument("empty pool", "synthetic_graph");
+  std::uniform_int_distribution<std::size_t> pick_n(0, rows_n.size() - 1),
+      pick_e(0, rows_e.size() - 1);
+  BinnedGraph out;
+  out.name = "synthetic_" + std::to_string(n);
+  out.assoc_columns = pool[0].assoc_columns;
   std::map<std::pair<int, int>, int> seen;
-  std::vector<Edge> edges;
   auto add = [&](int i, int j) {
-    if (i != j && seen.emplace(std::make_pair(i, j), 0).second) edges.push_back({i, j});
+    if (i != j && seen.emplace(std::make_pair(i, j), 0).second) out.edges.push_back({i, j});
   };
   for (int i = 0; i < n; ++i)
     for (int d = 0; d < out_degree / 2; ++d) {
@@ -88,52 +113,32 @@ inline Energy synthetic_energy(int n, int k, int out_degree, std::uint64_t seed)
       add(i, j);
       add(j, i);
     }
-  Energy e(n, k, edges);
-  for (int i = 0; i < n; ++i)
-    for (int l = 0; l < k; ++l) e.unary(i, l) = normal(rng);
-  for (double& v : e.pairwise) v = 0.25 * normal(rng);
-  return e;
+  out.node_x.resize(n, pool[0].node_x.cols());
+  for (int i = 0; i < n; ++i) {
+    const auto [g, r] = rows_n[pick_n(rng)];
+    out.node_x.row(i) = pool[g].node_x.row(r);
+  }
+  out.edge_x.resize(static_cast<int>(out.edges.size()), pool[0].edge_x.cols());
+  for (int d = 0; d < static_cast<int>(out.edges.size()); ++d) {
+    const auto [g, r] = rows_e[pick_e(rng)];
+    out.edge_x.row(d) = pool[g].edge_x.row(r);
+  }
+  return out;
 }
 
-/// TEMPORARY until io/cornell.hpp lands: reads one SVM-struct home scene file.
-inline BinnedGraph read_scene_file(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw IoError("cannot open", path);
-  BinnedGraph g;
-  g.name = path;
-  int n = 0, m = 0, k = 0, a = 0;
-  in >> n >> m >> k >> a;
-  g.assoc_columns = a * 10;
-  g.node_x = Eigen::MatrixXd::Zero(n, 520);
-  g.edge_x = Eigen::MatrixXd::Zero(m, 430);
-  std::map<int, int> index;
-  std::string line;
-  std::getline(in, line);
-  for (int i = 0; i < n; ++i) {
-    std::getline(in, line);
-    std::istringstream ls(line);
-    int cls = 0, seg = 0;
-    ls >> cls >> seg;
-    index[seg] = i;
-    std::string tok;
-    while (ls >> tok) {
-      const auto c = tok.find(':');
-      g.node_x(i, std::stoi(tok.substr(0, c)) - 1) = std::stod(tok.substr(c + 1));
-    }
+/// The scene graphs of a Cornell folder with binned features (home: 28 scenes).
+inline std::vector<BinnedGraph> binned_graphs(const SegmentDataset& data) {
+  std::vector<BinnedGraph> graphs;
+  for (const SegmentScene& scene : data.scenes) {
+    BinnedGraph g;
+    g.name = scene.name;
+    g.edges = scene.edges;
+    g.node_x = scene.node_features;
+    g.edge_x = scene.edge_features;
+    g.assoc_columns = data.num_assoc_edge_features * data.bins_per_feature;
+    graphs.push_back(std::move(g));
   }
-  for (int d = 0; d < m; ++d) {
-    std::getline(in, line);
-    std::istringstream ls(line);
-    int ci = 0, cj = 0, si = 0, sj = 0;
-    ls >> ci >> cj >> si >> sj;
-    g.edges.push_back({index.at(si), index.at(sj)});
-    std::string tok;
-    while (ls >> tok) {
-      const auto c = tok.find(':');
-      g.edge_x(d, std::stoi(tok.substr(0, c)) - 1) = std::stod(tok.substr(c + 1));
-    }
-  }
-  return g;
+  return graphs;
 }
 
 }  // namespace scenelab::bench
