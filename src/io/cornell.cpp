@@ -289,8 +289,9 @@ LabelMaps read_label_maps(const fs::path& folder) {
                          std::to_string(maps.set.size()) + " classes",
                      labelmap.string());
   std::error_code ec;
-  const fs::path names_file =
-      fs::weakly_canonical(folder, ec).parent_path() / "raw_label_names.txt";
+  fs::path canonical = fs::weakly_canonical(folder, ec);
+  if (canonical.filename().empty()) canonical = canonical.parent_path();  // "home/" -> "home"
+  const fs::path names_file = canonical.parent_path() / "raw_label_names.txt";
   if (!ec && fs::is_regular_file(names_file, ec)) {
     std::vector<std::string> raw_names;
     const std::string text = read_whole_file(names_file);

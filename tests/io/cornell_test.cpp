@@ -129,6 +129,21 @@ TEST(CornellOffice, CountsAndFolds) {
   EXPECT_EQ(t.names, cornell_node_feature_names());
 }
 
+TEST(CornellFolder, RawLabelNamesFoundWithTrailingSlash) {
+  // The folder copy has a raw_label_names.txt next to it that contradicts labelmap.txt: it must
+  // be found (and rejected) whether or not the path ends in a separator.
+  test::TempDir dir;
+  fs::create_directories(dir.path() / "office");
+  for (const char* f : {"labelmap.txt", "objectmap.txt", "nodefeats.tsv"})
+    fs::copy_file(kOffice / f, dir.path() / "office" / f);
+  test::write_file(dir.path() / "raw_label_names.txt", "floor\nwall\n");
+  for (const std::string suffix : {"", "/"})
+    test::expect_error<ParseError>([&] { read_cornell(dir.path().string() + "/office" + suffix); },
+                                   {"labelmap.txt"});
+  fs::remove(dir.path() / "raw_label_names.txt");
+  EXPECT_EQ(read_cornell(dir.path().string() + "/office/").scenes.size(), 24u);
+}
+
 TEST(CornellFolder, RecognisedByFilesNotName) {
   EXPECT_FALSE(is_cornell_folder("../shared/data/kinect"));
   EXPECT_FALSE(is_cornell_folder("../shared/data/does-not-exist"));
