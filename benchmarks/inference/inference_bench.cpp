@@ -55,7 +55,9 @@ const Energy& synthetic(int n) {
   return it->second;
 }
 
-void report_qpbo(benchmark::State& state, const Labeling& r, const Energy& e) {
+void report_qpbo(benchmark::State& state, const Labeling& r, const Energy& e,
+                 const QpboSolver& solver) {
+  state.counters["build_fraction"] = solver.last_build_seconds() / r.stats.seconds;
   int half = 0;
   for (auto p : r.persistent) half += p ? 0 : 1;
   state.counters["nodes"] = e.num_nodes;
@@ -73,7 +75,7 @@ void BM_HomeQpbo(benchmark::State& state) {
     r = solver.solve(e);
     benchmark::DoNotOptimize(r.label.data());
   }
-  report_qpbo(state, r, e);
+  report_qpbo(state, r, e, solver);
 }
 
 void BM_HomeExact(benchmark::State& state) {
@@ -185,7 +187,7 @@ void BM_SyntheticQpbo(benchmark::State& state) {
     r = solver.solve(e);
     benchmark::DoNotOptimize(r.label.data());
   }
-  report_qpbo(state, r, e);
+  report_qpbo(state, r, e, solver);
 }
 
 void BM_SyntheticExact(benchmark::State& state) {

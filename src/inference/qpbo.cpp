@@ -43,6 +43,7 @@ struct QpboSolver::Buffers {
   std::vector<double> linear;
   std::vector<int> order;
   std::vector<double> table;
+  double build_seconds = 0.0;
 };
 
 QpboSolver::QpboSolver(QpboParams params)
@@ -50,6 +51,7 @@ QpboSolver::QpboSolver(QpboParams params)
 QpboSolver::~QpboSolver() = default;
 QpboSolver::QpboSolver(QpboSolver&&) noexcept = default;
 QpboSolver& QpboSolver::operator=(QpboSolver&&) noexcept = default;
+double QpboSolver::last_build_seconds() const { return buffers_->build_seconds; }
 
 Labeling QpboSolver::solve(const Energy& energy) {
   validate_energy(energy);
@@ -163,6 +165,7 @@ Labeling QpboSolver::solve(const Energy& energy) {
     }
   }
 
+  b.build_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (V > 0) {
     const auto edge_index = get(boost::edge_index, b.graph);
     const auto vertex_index = get(boost::vertex_index, b.graph);

@@ -49,6 +49,9 @@ class QpboSolver {
   Labeling solve(const Energy& energy);
 
   const QpboParams& params() const { return params_; }
+  /// Seconds the last solve() spent building the flow graph (posiform, arcs, CSR arrays and, for
+  /// Boykov-Kolmogorov, the greedy start), out of its stats.seconds; for profiling.
+  double last_build_seconds() const;
 
  private:
   struct Buffers;
