@@ -148,6 +148,12 @@ Eigen::Vector3f RoomBuilder::jitter(const Eigen::Vector3f& c, double amount) {
   return out;
 }
 
+Eigen::Matrix3d RoomBuilder::uneven(double lo_deg, double hi_deg) {
+  const double phi = rng_.uniform(0.0, 2 * kPi), angle = rng_.uniform(lo_deg, hi_deg) * kDeg;
+  return Eigen::AngleAxisd(angle, Eigen::Vector3d(std::cos(phi), std::sin(phi), 0.0))
+      .toRotationMatrix();
+}
+
 Eigen::Vector3f pick(Rng& rng, const std::vector<Eigen::Vector3f>& palette) {
   return palette[static_cast<std::size_t>(
       rng.uniform_int(0, static_cast<int>(palette.size()) - 1))];
@@ -180,7 +186,7 @@ SCENELAB_PALETTE(brights, V(0.85f, 0.20f, 0.15f), V(0.20f, 0.55f, 0.85f), V(0.95
                  V(0.30f, 0.70f, 0.35f), V(0.90f, 0.90f, 0.90f), V(0.10f, 0.10f, 0.10f))
 #undef SCENELAB_PALETTE
 
-void build_structure(RoomBuilder& b, double window_probability) {
+void build_structure(RoomBuilder& b, double window_probability, double band_top) {
   RoomModel& room = b.room();
   Rng& rng = b.rng();
   const int wall = b.cls("wall"), floor = b.cls("floor");
@@ -195,9 +201,10 @@ void build_structure(RoomBuilder& b, double window_probability) {
       const double x0 = room.width * i / nx, x1 = room.width * (i + 1) / nx;
       const double y0 = room.depth * j / ny, y1 = room.depth * (j + 1) / ny;
       const int inst = b.instance("floor", "floor");
-      b.part(local_pose(Eigen::Isometry3d::Identity(),
-                        Eigen::Vector3d(0.5 * (x0 + x1), 0.5 * (y0 + y1), -0.01)),
-             Eigen::Vector3d(x1 - x0, y1 - y0, 0.02), inst, floor, floor_mat, carpet);
+      b.part(
+          local_pose(Eigen::Isometry3d::Identity(),
+                     Eigen::Vector3d(0.5 * (x0 + x1), 0.5 * (y0 + y1), -0.01), b.uneven(2.5, 5.0)),
+          Eigen::Vector3d(x1 - x0, y1 - y0, 0.02), inst, floor, floor_mat, carpet);
     }
   // Ceiling (unlabelled).
   b.clutter("ceiling",
@@ -216,7 +223,7 @@ void build_structure(RoomBuilder& b, double window_probability) {
     while (t < len - 1e-6) {
       double w = rng.uniform(0.7, 1.4);
       if (len - (t + w) < 0.45) w = len - t;
-      const double c1 = rng.uniform(0.55, 0.85), c2 = rng.uniform(1.35, 1.7);
+      const double c1 = rng.uniform(0.5, 0.85), c2 = rng.uniform(band_top - 0.3, band_top);
       const bool window = side == window_side && w > 0.8 && rng.bernoulli(window_probability);
       std::vector<std::pair<double, double>> bands;
       double sill = 0.0, head = 0.0;
@@ -255,35 +262,38 @@ void build_structure(RoomBuilder& b, double window_probability) {
 
 bool put_paper(RoomBuilder& b, Surface& s) {
   Rng& rng = b.rng();
-  const double sx = rng.uniform(0.30, 0.48), sy = rng.uniform(0.21, 0.31);
-  const double th = rng.bernoulli(0.4) ? rng.uniform(0.003, 0.01) : rng.uniform(0.01, 0.05);
+  const double sx = rng.uniform(0.32, 0.50), sy = rng.uniform(0.21, 0.31);
+  const double th = rng.uniform(0.01, 0.05);
   const double yaw = rng.uniform(-0.6, 0.6);
   Eigen::Vector2d c;
   if (!b.place_on(s, sx, sy, yaw, c)) return false;
   const int inst = b.instance("paper", "paper");
-  b.part(local_pose(s.frame, Eigen::Vector3d(c.x(), c.y(), 0.5 * th), rot_z(yaw)),
-         Eigen::Vector3d(sx, sy, th), inst, b.cls("paper"), Material::kPaper,
-         b.jitter(Eigen::Vector3f(0.93f, 0.93f, 0.90f), 0.03));
+  b.part(
+      local_pose(s.frame, Eigen::Vector3d(c.x(), c.y(), 0.5 * th), rot_z(yaw) * b.uneven(0.5, 2.5)),
+      Eigen::Vector3d(sx, sy, th), inst, b.cls("paper"), Material::kPaper,
+      b.jitter(Eigen::Vector3f(0.93f, 0.93f, 0.90f), 0.03));
   return true;
 }
 
 bool put_lying_books(RoomBuilder& b, Surface& s, int max_books) {
   Rng& rng = b.rng();
-  const double sx = rng.uniform(0.26, 0.34), sy = rng.uniform(0.18, 0.24);
+  const double sx = rng.uniform(0.27, 0.35), sy = rng.uniform(0.18, 0.24);
   const double yaw = rng.uniform(-0.5, 0.5);
   Eigen::Vector2d c;
   if (!b.place_on(s, sx + 0.02, sy + 0.02, yaw, c)) return false;
-  const int n = rng.uniform_int(1, std::max(1, max_books));
+  const int n = max_books > 1 && rng.bernoulli(0.4) ? 2 : 1;
   // A stack is one "books" instance and piece (the real data labels stacks and rows "books").
   const int inst = b.instance("books", "book");
   const int pc = b.piece(inst, b.cls("book"));
+  const Eigen::Matrix3d tilt = b.uneven(1.5, 4.0);
   double z = 0.0;
   for (int i = 0; i < n; ++i) {
-    const double th = rng.uniform(0.015, 0.05);
+    const double th = rng.uniform(0.012, 0.035);
     const double bx = sx - rng.uniform(0.0, 0.04), by = sy - rng.uniform(0.0, 0.03);
-    const double yw = yaw + rng.uniform(-0.15, 0.15);
-    b.part_in_piece(local_pose(s.frame, Eigen::Vector3d(c.x(), c.y(), z + 0.5 * th), rot_z(yw)),
-                    Eigen::Vector3d(bx, by, th), pc, Material::kBook, pick(rng, book_covers()));
+    const double yw = yaw + rng.uniform(-0.04, 0.04);
+    b.part_in_piece(
+        local_pose(s.frame, Eigen::Vector3d(c.x(), c.y(), z + 0.5 * th), rot_z(yw) * tilt),
+        Eigen::Vector3d(bx, by, th), pc, Material::kBook, pick(rng, book_covers()));
     z += th;
   }
   return true;

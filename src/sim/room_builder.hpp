@@ -129,6 +129,9 @@ class RoomBuilder {
                 double margin = 0.02, int tries = 30);
 
   Eigen::Vector3f jitter(const Eigen::Vector3f& c, double amount);
+  /// A rotation by a random angle in [lo_deg, hi_deg] about a random horizontal axis: the
+  /// unevenness of floors, seats and mattresses (real flat classes have normal_z 0.995-0.999).
+  Eigen::Matrix3d uneven(double lo_deg, double hi_deg);
 
  private:
   RoomModel& room_;
@@ -149,7 +152,7 @@ const std::vector<Eigen::Vector3f>& brights();
 
 /// Floor tiles, walls (split into panels and height bands, some with windows) and ceiling.
 /// Returns nothing; all pieces are separate wall / floor instances.
-void build_structure(RoomBuilder& b, double window_probability);
+void build_structure(RoomBuilder& b, double window_probability, double band_top);
 
 /// A paper stack, a book (lying) or a small clutter item on a surface; false when no room.
 bool put_paper(RoomBuilder& b, Surface& s);

@@ -16,12 +16,12 @@ void office_chair(RoomBuilder& b, const Eigen::Isometry3d& f, bool home) {
   const int inst = b.instance("chair", "chairBackRest");
   const int base = b.cls("chairBase"), rest = b.cls("chairBackRest");
   const int back = home ? kNone : b.cls("chairBack");
-  const double seat_h = rng.uniform(0.43, 0.50), sw = rng.uniform(0.44, 0.52);
-  const double sd = rng.uniform(0.42, 0.50), st = rng.uniform(0.025, 0.05);
+  const double seat_h = rng.uniform(0.43, 0.50), sw = rng.uniform(0.40, 0.50);
+  const double sd = rng.uniform(0.40, 0.48), st = rng.uniform(0.02, 0.04);
   const Vector3f fabric = pick(rng, fabrics());
   const Vector3f metal = pick(rng, plastics());
-  b.part(local_pose(f, Vector3d(0, 0, seat_h - 0.5 * st)), Vector3d(sw, sd, st), inst, base,
-         Material::kFabric, fabric);
+  b.part(local_pose(f, Vector3d(0, 0, seat_h - 0.5 * st), b.uneven(2.0, 5.0)), Vector3d(sw, sd, st),
+         inst, base, Material::kFabric, fabric);
   const int leg = b.piece(inst, kNone);
   const double col = seat_h - st - 0.1;
   b.part_in_piece(local_pose(f, Vector3d(0, 0, 0.1 + 0.5 * col)), Vector3d(0.05, 0.05, col), leg,
@@ -29,12 +29,12 @@ void office_chair(RoomBuilder& b, const Eigen::Isometry3d& f, bool home) {
   for (double a : {0.25 * kPi, -0.25 * kPi})
     b.part_in_piece(local_pose(f, Vector3d(0, 0, 0.06), rot_z(a)), Vector3d(0.62, 0.05, 0.04), leg,
                     Material::kPlastic, metal);
-  const double bw = rng.uniform(0.28, 0.40), bh = rng.uniform(0.18, 0.30);
-  const double bt = rng.uniform(0.04, 0.07), recline = rng.uniform(10.0, 26.0) * kDeg;
+  const double bw = rng.uniform(0.24, 0.36), bh = rng.uniform(0.18, 0.30);
+  const double bt = rng.uniform(0.04, 0.07), recline = rng.uniform(8.0, 22.0) * kDeg;
   const double zb = seat_h + rng.uniform(0.08, 0.16), yb = -0.5 * sd + 0.03;
   Eigen::Isometry3d pivot = local_pose(f, Vector3d(0, yb, zb), rot_x(recline));
   b.box(local_pose(pivot, Vector3d(0, -0.5 * bt, 0.5 * bh)), Vector3d(bw, bt, bh), inst,
-        {rest, rest, rest, back, rest, rest}, PieceMode::kByLabel, Material::kFabric, fabric);
+        {kNone, kNone, rest, back, kNone, kNone}, PieceMode::kByLabel, Material::kFabric, fabric);
   // Support bar from the seat to the backrest.
   b.part_in_piece(local_pose(f, Vector3d(0, yb - 0.04, 0.5 * (seat_h + zb + 0.05))),
                   Vector3d(0.05, 0.02, zb - seat_h + 0.12), leg, Material::kMetal, metal);
@@ -51,7 +51,7 @@ void monitor(RoomBuilder& b, const Surface& s, const Eigen::Vector2d& c, double 
   Rng& rng = b.rng();
   const int inst = b.instance("monitor", "monitor");
   const Vector3f body = pick(rng, plastics());
-  const double w = rng.uniform(0.34, 0.45), h = rng.uniform(0.27, 0.35);
+  const double w = rng.uniform(0.33, 0.44), h = rng.uniform(0.27, 0.35);
   const double dpt = rng.uniform(0.035, 0.06), lift = rng.uniform(0.05, 0.11);
   const double tilt = rng.uniform(2.0, 8.0) * kDeg;
   const Eigen::Isometry3d f = local_pose(s.frame, Vector3d(c.x(), c.y(), 0), rot_z(yaw));
@@ -82,9 +82,12 @@ void computer_case(RoomBuilder& b, const Eigen::Isometry3d& f, const Vector3d& s
   Rng& rng = b.rng();
   const int inst = b.instance("computer", "cpuFront");
   const int front = b.cls("cpuFront"), side = b.cls("cpuSide"), top = b.cls("cpuTop");
+  const Vector3f colour = pick(rng, plastics());
   b.box(local_pose(f, Vector3d(0, 0, 0.5 * size.z())), size, inst,
-        {side, side, front, kNone, top, kNone}, PieceMode::kPerFace, Material::kPlastic,
-        pick(rng, plastics()));
+        {side, side, front, kNone, kNone, kNone}, PieceMode::kPerFace, Material::kPlastic, colour);
+  // The top panel (cpuTop) is not level: real cpuTop normals are 0.993-0.998.
+  b.part(local_pose(f, Vector3d(0, 0, size.z() + 0.005), b.uneven(3.0, 6.0)),
+         Vector3d(size.x(), size.y(), 0.01), inst, top, Material::kPlastic, colour);
 }
 
 // A printer standing at frame f (front along +y): body, sides, a front panel leaning forward.
@@ -95,7 +98,7 @@ void printer(RoomBuilder& b, const Eigen::Isometry3d& f, const Vector3d& size) {
   const Vector3f colour = pick(rng, plastics());
   b.box(local_pose(f, Vector3d(0, 0, 0.5 * size.z())), size, inst,
         {side, side, kNone, kNone, kNone, kNone}, PieceMode::kPerFace, Material::kPlastic, colour);
-  const double lean = rng.uniform(2.0, 7.0) * kDeg, ph = size.z() * rng.uniform(0.75, 0.95);
+  const double lean = rng.uniform(1.5, 5.0) * kDeg, ph = size.z() * rng.uniform(0.85, 0.98);
   const Eigen::Isometry3d pivot =
       local_pose(f, Vector3d(0, 0.5 * size.y() + 0.005, 0.0), rot_x(-lean));
   b.part(local_pose(pivot, Vector3d(0, 0, 0.5 * ph)), Vector3d(size.x() * 0.96, 0.01, ph), inst,
@@ -103,11 +106,11 @@ void printer(RoomBuilder& b, const Eigen::Isometry3d& f, const Vector3d& size) {
 }
 
 Vector3d case_size(Rng& rng) {
-  return {rng.uniform(0.17, 0.21), rng.uniform(0.36, 0.42), rng.uniform(0.36, 0.41)};
+  return {rng.uniform(0.16, 0.19), rng.uniform(0.36, 0.42), rng.uniform(0.378, 0.398)};
 }
 
 Vector3d printer_size(Rng& rng) {
-  return {rng.uniform(0.33, 0.43), rng.uniform(0.42, 0.50), rng.uniform(0.42, 0.52)};
+  return {rng.uniform(0.30, 0.39), rng.uniform(0.40, 0.48), rng.uniform(0.42, 0.50)};
 }
 
 struct Desk {
@@ -195,11 +198,11 @@ Desk office_desk(RoomBuilder& b, const Eigen::Isometry3d& f, double w, double d,
 }
 
 // A filing cabinet / low cupboard against a wall; returns its top surface (w = 0 when none).
-Surface cabinet(RoomBuilder& b) {
+Surface cabinet(RoomBuilder& b, bool low) {
   Rng& rng = b.rng();
   Surface s;
   const double w = rng.uniform(0.45, 0.9), d = rng.uniform(0.45, 0.6);
-  const double h = rng.bernoulli(0.6) ? rng.uniform(0.6, 0.78) : rng.uniform(0.9, 1.3);
+  const double h = low ? rng.uniform(0.66, 0.74) : rng.uniform(0.9, 1.3);
   Eigen::Isometry3d f;
   if (!b.place_against_wall(w, d, f)) return s;
   b.clutter("cabinet", local_pose(f, Vector3d(0.5 * w, 0.5 * d, 0.5 * h)), Vector3d(w, d, h),
@@ -263,7 +266,7 @@ void build_office(RoomBuilder& b, const RoomParams& params) {
   room.height = rng.uniform(2.6, 3.0);
   room.light = Vector3d(0.5 * room.width + rng.uniform(-0.5, 0.5),
                         0.5 * room.depth + rng.uniform(-0.5, 0.5), room.height - 0.05);
-  build_structure(b, 0.6);
+  build_structure(b, 0.6, 1.7);
   // The robot stands near the middle; keep a clear square there.
   room.robot_xy = Eigen::Vector2d(0.5 * room.width + rng.uniform(-0.3, 0.3),
                                   0.5 * room.depth + rng.uniform(-0.3, 0.3));
@@ -275,7 +278,7 @@ void build_office(RoomBuilder& b, const RoomParams& params) {
   const int n_desks = rng.bernoulli(0.3) ? 1 : (rng.bernoulli(0.65) ? 2 : 3);
   std::vector<Desk> desks;
   bool printer_placed = false;
-  const bool want_printer = rng.bernoulli(0.6);
+  const bool want_printer = rng.bernoulli(0.7);
   for (int i = 0; i < n_desks; ++i) {
     const double w = rng.uniform(1.2, 1.8), d = rng.uniform(0.6, 0.8);
     Eigen::Isometry3d f;
@@ -298,10 +301,10 @@ void build_office(RoomBuilder& b, const RoomParams& params) {
                           rng.uniform(0.02, 0.035)};
         const double kx = x + rng.uniform(-0.06, 0.06);
         double ky = std::min(d - 0.5 * ks.y() - 0.03, y + rng.uniform(0.25, 0.4));
-        if (m == 0 && rng.bernoulli(0.5)) {
+        if (m == 0 && rng.bernoulli(0.7)) {
           // A pull-out keyboard tray under the top (unlabelled, part of the desk).
           Surface tray;
-          const double drop = rng.uniform(0.06, 0.1);
+          const double drop = rng.uniform(0.07, 0.12);
           tray.frame = local_pose(top.frame, Vector3d(kx - 0.3, d - 0.25, -drop));
           tray.w = 0.6;
           tray.d = 0.35;
@@ -321,7 +324,7 @@ void build_office(RoomBuilder& b, const RoomParams& params) {
     }
     // Computer case: on the desk, under it, or none.
     const double u = rng.uniform();
-    if (u < 0.7) {
+    if (u < 0.6) {
       const Vector3d cs = case_size(rng);
       Eigen::Vector2d c;
       if (b.place_on(top, cs.x(), cs.y(), 0.0, c))
@@ -333,16 +336,23 @@ void build_office(RoomBuilder& b, const RoomParams& params) {
       const Vector3d cs = case_size(rng);
       const double x = desk.has_pedestal && !desk.pedestal_left ? rng.uniform(0.1, 0.3)
                                                                 : w - rng.uniform(0.15, 0.35);
-      computer_case(b,
-                    local_pose(f, Vector3d(x, d - 0.5 * cs.y() - rng.uniform(0.03, 0.15), 0),
-                               rot_z(rng.uniform(-8.0, 8.0) * kDeg)),
-                    cs);
+      const double y = d - 0.5 * cs.y() - rng.uniform(0.03, 0.15);
+      double z = 0.0;
+      if (rng.bernoulli(0.5)) {  // on a low stand
+        z = rng.uniform(0.1, 0.3);
+        b.clutter("cpu_stand", local_pose(f, Vector3d(x, y, 0.5 * z)),
+                  Vector3d(cs.x() + 0.04, cs.y(), z), Material::kWood, pick(rng, laminates()));
+      }
+      computer_case(b, local_pose(f, Vector3d(x, y, z), rot_z(rng.uniform(-8.0, 8.0) * kDeg)), cs);
     }
-    if (want_printer && !printer_placed && rng.bernoulli(0.5)) {
+    if (want_printer && !printer_placed && rng.bernoulli(0.1)) {
       const Vector3d ps = printer_size(rng);
       Eigen::Vector2d c;
       if (b.place_on(top, ps.x(), ps.y() + 0.05, 0.0, c)) {
-        printer(b, local_pose(top.frame, Vector3d(c.x(), c.y() - 0.025, 0)), ps);
+        printer(b,
+                local_pose(top.frame, Vector3d(c.x(), c.y() - 0.025, 0),
+                           rot_z(rng.uniform(-35.0, 35.0) * kDeg)),
+                ps);
         printer_placed = true;
       }
     }
@@ -364,17 +374,20 @@ void build_office(RoomBuilder& b, const RoomParams& params) {
   // Cabinets (with a printer, paper or books on top sometimes).
   const int n_cab = rng.uniform_int(want_printer && !printer_placed ? 1 : 0, 2);
   for (int i = 0; i < n_cab; ++i) {
-    Surface s = cabinet(b);
+    Surface s = cabinet(b, i == 0 ? want_printer || rng.bernoulli(0.6) : rng.bernoulli(0.6));
     if (s.w <= 0) continue;
-    if (want_printer && !printer_placed && s.frame.translation().z() < 0.8) {
+    if (want_printer && !printer_placed && s.frame.translation().z() < 0.75) {
       const Vector3d ps = printer_size(rng);
       Eigen::Vector2d c;
       if (b.place_on(s, ps.x(), ps.y() + 0.04, 0.0, c, 0.005)) {
-        printer(b, local_pose(s.frame, Vector3d(c.x(), c.y() - 0.02, 0)), ps);
+        printer(b,
+                local_pose(s.frame, Vector3d(c.x(), c.y() - 0.02, 0),
+                           rot_z(rng.uniform(-30.0, 30.0) * kDeg)),
+                ps);
         printer_placed = true;
       }
     }
-    if (rng.bernoulli(0.5)) put_paper(b, s);
+    if (rng.bernoulli(0.75)) put_paper(b, s);
     if (rng.bernoulli(0.3)) put_lying_books(b, s, 2);
   }
   // Extra chairs standing free.

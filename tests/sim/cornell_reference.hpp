@@ -1,11 +1,12 @@
 // Test helper: per-class quartiles of the real Cornell node features (centroid_z, zExtent,
 // horizontalExtent, normal_z) from ../shared/data/cornell/<kind>/, and the sim-versus-real
-// comparison behind the realism test and the table in docs/simulator.md. The nodefeats parser
-// here is minimal (column lookup by the #name lines) until io/'s read_cornell_nodefeats lands.
+// comparison behind the realism test and the table in docs/simulator.md. The features come from
+// io/'s read_cornell_nodefeats; classes from the folder's labelmap.txt.
 #pragma once
 
 #include <array>
 #include <fstream>
+#include <iostream>
 #include <map>
 #include <sstream>
 #include <string>
@@ -13,6 +14,7 @@
 
 #include "scenelab/core/error.hpp"
 #include "scenelab/core/label_set.hpp"
+#include "scenelab/io/cornell.hpp"
 #include "scenelab/sim/ground_truth_stats.hpp"
 
 namespace scenelab::sim::testing {
@@ -32,40 +34,31 @@ struct RealShapes {
 
 inline RealShapes read_real_shapes(const std::string& kind) {
   const std::string dir = "../shared/data/cornell/" + kind + "/";
-  std::map<int, int> labelmap;
+  std::map<int, int> labelmap;  // raw label -> 0-based class
   {
     std::ifstream in(dir + "labelmap.txt");
     if (!in) throw IoError("cannot open", dir + "labelmap.txt");
     int raw = 0, cls = 0;
     while (in >> raw >> cls) labelmap[raw] = cls - 1;
   }
-  std::ifstream in(dir + "nodefeats.tsv");
-  if (!in) throw IoError("cannot open", dir + "nodefeats.tsv");
-  std::vector<std::string> names;
-  std::string line;
-  while (std::getline(in, line) && line.rfind("@DATA", 0) != 0)
-    if (!line.empty() && line[0] == '#') names.push_back(line.substr(1));
+  const CornellNodeTable table = read_cornell_nodefeats(dir + "nodefeats.tsv");
   std::array<int, 4> col{};
   for (int c = 0; c < 4; ++c) {
     col[c] = -1;
-    for (std::size_t j = 0; j < names.size(); ++j)
-      if (names[j] == kShapeColumns[c]) col[c] = static_cast<int>(j);
+    for (std::size_t j = 0; j < table.names.size(); ++j)
+      if (table.names[j] == kShapeColumns[c]) col[c] = static_cast<int>(j);
     if (col[c] < 0) throw ParseError(std::string("no column ") + kShapeColumns[c], dir);
   }
   const int k = LabelSet::builtin(kind).size();
   RealShapes r;
   r.values.resize(k);
   std::vector<std::map<int, int>> seen(k);
-  while (std::getline(in, line)) {
-    std::istringstream ss(line);
-    std::vector<double> f;
-    double x = 0;
-    while (ss >> x) f.push_back(x);
-    if (f.size() < names.size()) continue;
-    auto it = labelmap.find(static_cast<int>(f[2]));
+  for (std::size_t row = 0; row < table.raw_label.size(); ++row) {
+    auto it = labelmap.find(table.raw_label[row]);
     if (it == labelmap.end()) continue;
-    for (int c = 0; c < 4; ++c) r.values[it->second][c].push_back(f[col[c]]);
-    seen[it->second][static_cast<int>(f[0])] = 1;
+    for (int c = 0; c < 4; ++c)
+      r.values[it->second][c].push_back(table.features(static_cast<Eigen::Index>(row), col[c]));
+    seen[it->second][table.scene[row]] = 1;
   }
   for (const auto& s : seen) r.scenes.push_back(static_cast<int>(s.size()));
   return r;
@@ -111,7 +104,7 @@ inline std::vector<ClassComparison> compare_to_real(const std::string& kind,
 inline std::string comparison_markdown(const std::vector<ClassComparison>& rows) {
   std::ostringstream os;
   os.setf(std::ios::fixed);
-  os.precision(2);
+  os.precision(3);
   os << "| class | real / sim segments |";
   for (const char* c : kShapeColumns) os << " " << c << " real IQR | sim median |";
   os << " all inside |\n|---|---|";

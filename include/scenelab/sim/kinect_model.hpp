@@ -30,8 +30,8 @@ struct KinectModel {
   /// Low-frequency depth distortion of the device (the Kinect's known systematic error): depth
   /// is scaled by 1 + distortion_amplitude * f(u, v), f a smooth field in [-1, 1] with features
   /// of about distortion_cell pixels, fixed per device (distortion_seed).
-  double distortion_amplitude = 0.01;
-  double distortion_cell = 160.0;
+  double distortion_amplitude = 0.014;
+  double distortion_cell = 140.0;
   std::uint64_t distortion_seed = 0;
 
   /// Pinhole intrinsics of the RGB/depth camera (registered), from the fields of view.

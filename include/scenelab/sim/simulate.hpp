@@ -30,9 +30,9 @@ struct SimParams {
   /// point under the robot (sd per axis, degrees), a yaw error (sd, degrees) and a translation
   /// (sd per axis, metres) between the true and the estimated camera pose. Points are fused with
   /// the estimated pose, which is what Scene::views holds. Zero all three for a perfect fusion.
-  double registration_tilt_deg = 2.0;
-  double registration_yaw_deg = 0.5;
-  double registration_translation = 0.01;
+  double registration_tilt_deg = 0.7;
+  double registration_yaw_deg = 0.3;
+  double registration_translation = 0.005;
   /// Multi-view only: keep each view's pixels on a checkerboard (u + v + view even), about one
   /// million points from nine views, as a voxel-filtered fused cloud has.
   bool checkerboard = true;
