@@ -5,6 +5,7 @@
 // example views for docs/simulator.md into <dir>.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
@@ -85,13 +86,25 @@ TEST(SimDocs, WritesExampleViews) {
     const RoomModel room = generate_room(kind, p.seed);
     const auto plans = plan_views(room, p);
     const Renderer renderer(room);
-    for (int v : {0, 3}) {
-      const RenderedView view =
-          renderer.render(plans[static_cast<std::size_t>(v)].true_pose, p.kinect, 99);
+    // The two views that show the most classes.
+    std::vector<std::pair<int, int>> order;  // (-classes, view)
+    std::vector<RenderedView> rendered;
+    for (std::size_t v = 0; v < plans.size(); ++v) {
+      rendered.push_back(renderer.render(plans[v].true_pose, p.kinect, 99));
+      std::set<int> classes;
+      for (std::size_t i = 0; i < rendered.back().face.size(); ++i)
+        if (rendered.back().face[i] != kNone && rendered.back().depth[i] > 0)
+          classes.insert(renderer.faces()[rendered.back().face[i]].label);
+      order.emplace_back(-static_cast<int>(classes.size()), static_cast<int>(v));
+    }
+    std::sort(order.begin(), order.end());
+    for (int rank = 0; rank < 2; ++rank) {
+      const int v = order[rank].second;
+      const RenderedView& view = rendered[v];
       cv::Mat rgb, labels, depth8;
       cv::resize(view.rgb, rgb, cv::Size(320, 240), 0, 0, cv::INTER_AREA);
       cv::resize(label_image(view, renderer), labels, cv::Size(320, 240), 0, 0, cv::INTER_NEAREST);
-      const std::string base = dir + "/sim_" + kind + "_view" + std::to_string(v);
+      const std::string base = dir + "/sim_" + kind + "_" + std::to_string(rank);
       ASSERT_TRUE(cv::imwrite(base + "_rgb.png", rgb));
       ASSERT_TRUE(cv::imwrite(base + "_labels.png", labels));
     }
