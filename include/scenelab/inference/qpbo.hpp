@@ -17,8 +17,8 @@ enum class MaxFlowAlgorithm { boykov_kolmogorov, push_relabel };
 const char* to_string(MaxFlowAlgorithm algorithm);
 
 struct QpboParams {
-  /// Push-relabel measured about 3x faster than Boykov-Kolmogorov on the Cornell home scenes
-  /// (docs/results.md, "Inference").
+  /// Push-relabel measured 2-6x faster than Boykov-Kolmogorov on the Cornell home scenes and the
+  /// synthetic scaling graphs (docs/results.md, "Inference").
   MaxFlowAlgorithm algorithm = MaxFlowAlgorithm::push_relabel;
 };
 
