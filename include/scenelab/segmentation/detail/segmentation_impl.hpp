@@ -1,0 +1,77 @@
+// Inline definitions for segmentation.hpp: the small helpers (camera of a point, path choice,
+// parameter checks). The normals and the region growing are compiled in src/segmentation/.
+#pragma once
+
+#include <cmath>
+#include <string>
+
+namespace scenelab {
+
+inline const char* to_string(SmallSegmentPolicy policy) {
+  switch (policy) {
+    case SmallSegmentPolicy::merge_then_keep:
+      return "merge_then_keep";
+    case SmallSegmentPolicy::merge_then_drop:
+      return "merge_then_drop";
+    case SmallSegmentPolicy::drop:
+      return "drop";
+  }
+  return "?";
+}
+
+inline const char* to_string(SeedOrder order) {
+  switch (order) {
+    case SeedOrder::random:
+      return "random";
+    case SeedOrder::lowest_curvature:
+      return "lowest_curvature";
+  }
+  return "?";
+}
+
+inline void validate(const SegmentationParams& params) {
+  auto fail = [](const std::string& field, const std::string& why) {
+    throw InvalidArgument(why, "SegmentationParams::" + field);
+  };
+  if (!(params.distance_factor > 0.0) || !std::isfinite(params.distance_factor) ||
+      params.distance_factor >= 1.0)
+    fail("distance_factor", "must be in (0, 1)");
+  if (!(params.normal_angle_deg > 0.0) || !(params.normal_angle_deg <= 180.0))
+    fail("normal_angle_deg", "must be in (0, 180]");
+  if (!(params.curvature_threshold >= 0.0)) fail("curvature_threshold", "must be >= 0");
+  if (params.min_segment_size < 1) fail("min_segment_size", "must be at least 1");
+  if (!(params.small_segment_merge_radius >= 0.0) ||
+      !std::isfinite(params.small_segment_merge_radius))
+    fail("small_segment_merge_radius", "must be finite and >= 0");
+  if (params.normal_neighbours < 3) fail("normal_neighbours", "must be at least 3");
+  if (params.organized_normal_window < 1) fail("organized_normal_window", "must be at least 1");
+  if (!(params.normal_depth_gate > 0.0) || !std::isfinite(params.normal_depth_gate))
+    fail("normal_depth_gate", "must be finite and > 0");
+  if (params.threads < 1) fail("threads", "must be at least 1");
+}
+
+inline Eigen::Vector3d camera_of_point(const Scene& scene, std::size_t p) {
+  if (scene.has_views() && p < scene.view.size()) {
+    const std::int32_t v = scene.view[p];
+    if (v != kNone && v >= 0 && static_cast<std::size_t>(v) < scene.views.size())
+      return scene.views[static_cast<std::size_t>(v)].pose.translation();
+  }
+  return scene.sensor_origin;
+}
+
+inline bool is_organized_single_view(const Scene& scene) {
+  if (!scene.organized()) return false;
+  if (static_cast<std::size_t>(scene.width) * static_cast<std::size_t>(scene.height) !=
+      scene.size())
+    return false;
+  if (!scene.has_views()) return true;
+  std::int32_t first = kNone;
+  for (std::int32_t v : scene.view) {
+    if (v == kNone) continue;
+    if (first == kNone) first = v;
+    if (v != first) return false;
+  }
+  return true;
+}
+
+}  // namespace scenelab

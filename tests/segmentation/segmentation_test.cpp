@@ -1,0 +1,372 @@
+// Tests of segment_scene: coverage (every valid point in exactly one segment), the growth rule
+// checked by brute force (connected, and no rule edge between segments the seed order allows),
+// determinism, small-segment policies, normal orientation, typed errors, and known geometry.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <map>
+#include <numeric>
+#include <set>
+
+#include "scenelab/segmentation/quality.hpp"
+#include "scenelab/segmentation/segmentation.hpp"
+#include "segmentation/synthetic_scene.hpp"
+
+namespace scenelab {
+namespace {
+
+using testing::Box;
+
+/// A small fused (unorganized) room: two views of 64x48, mild noise, a few NaN points mixed in.
+Scene small_fused(double noise = 0.001) {
+  Scene s = testing::fused_room(2, 64, 48, noise);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (std::size_t p = 0; p < s.size(); p += 97) {
+    s.xyz[p] = Eigen::Vector3f(nan, nan, nan);
+    s.label[p] = kNone;
+  }
+  return s;
+}
+
+Scene small_frame(double noise = 0.001) {
+  return testing::render_frame(
+      testing::room_boxes(), testing::look_at({1.2, 1.5, 1.8}, {-0.3, 0.6, -1.5}), 160, 120, noise);
+}
+
+/// The synthetic frames here are 4 to 16 times coarser than a Kinect's 640 x 480, so the
+/// thresholds tied to pixel spacing are scaled: a wider distance factor, a smaller window.
+SegmentationParams low_res() {
+  SegmentationParams prm;
+  prm.distance_factor = 0.04;
+  prm.organized_normal_window = 2;
+  prm.normal_neighbours = 10;
+  return prm;
+}
+
+/// The growth rule p -> q: q within distance_factor * d(q) of p, normals within the angle.
+bool rule(const Scene& s, const Segmentation& seg, const SegmentationParams& prm, std::size_t p,
+          std::size_t q) {
+  // Computed in float exactly as the implementation does.
+  const float dq = (s.xyz[q] - camera_of_point(s, q).cast<float>()).norm();
+  const float t = static_cast<float>(prm.distance_factor) * dq;
+  if ((s.xyz[p] - s.xyz[q]).squaredNorm() >= t * t) return false;
+  return seg.normal[p].dot(seg.normal[q]) >=
+         static_cast<float>(std::cos(prm.normal_angle_deg * M_PI / 180.0));
+}
+
+bool image_neighbours(const Scene& s, std::size_t p, std::size_t q) {
+  const int w = s.width;
+  const int du = std::abs(static_cast<int>(p % w) - static_cast<int>(q % w));
+  const int dv = std::abs(static_cast<int>(p / w) - static_cast<int>(q / w));
+  return p != q && du <= 1 && dv <= 1;
+}
+
+/// Brute force over all pairs: each segment is connected under the rule, and a rule edge p -> q
+/// from segment A to another segment B, p flat enough to grow, only exists when B was grown
+/// before A.
+void check_growth_rule(const Scene& s, const Segmentation& seg, const SegmentationParams& prm,
+                       bool organized) {
+  std::vector<std::size_t> valid;
+  for (std::size_t p = 0; p < s.size(); ++p)
+    if (s.xyz[p].allFinite()) valid.push_back(p);
+  std::vector<std::size_t> parent(s.size());
+  std::iota(parent.begin(), parent.end(), 0);
+  auto find = [&](std::size_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  int violations = 0;
+  for (std::size_t a = 0; a < valid.size(); ++a)
+    for (std::size_t b = 0; b < valid.size(); ++b) {
+      const std::size_t p = valid[a], q = valid[b];
+      if (p == q) continue;
+      if (organized && !image_neighbours(s, p, q)) continue;
+      if (!rule(s, seg, prm, p, q)) continue;
+      const int sp = seg.segment[p], sq = seg.segment[q];
+      if (sp == sq) {
+        parent[find(p)] = find(q);
+      } else if (seg.curvature[p] <= static_cast<float>(prm.curvature_threshold) &&
+                 seg.growth_rank[static_cast<std::size_t>(sq)] >
+                     seg.growth_rank[static_cast<std::size_t>(sp)]) {
+        ++violations;
+      }
+    }
+  EXPECT_EQ(violations, 0) << "rule edges into segments grown later";
+  std::map<int, std::set<std::size_t>> roots;
+  for (std::size_t p : valid) roots[seg.segment[p]].insert(find(p));
+  for (const auto& [id, r] : roots) EXPECT_EQ(r.size(), 1u) << "segment " << id << " not connected";
+}
+
+void check_coverage(const Scene& s, const Segmentation& seg) {
+  ASSERT_EQ(seg.segment.size(), s.size());
+  std::vector<int> count(static_cast<std::size_t>(seg.num_segments), 0);
+  std::size_t valid = 0;
+  for (std::size_t p = 0; p < s.size(); ++p) {
+    if (!s.xyz[p].allFinite()) {
+      EXPECT_EQ(seg.segment[p], kNone) << "invalid point " << p;
+      continue;
+    }
+    ++valid;
+    ASSERT_GE(seg.segment[p], 0) << "valid point " << p << " has no segment";
+    ASSERT_LT(seg.segment[p], seg.num_segments);
+    ++count[static_cast<std::size_t>(seg.segment[p])];
+  }
+  EXPECT_EQ(seg.valid_points, valid);
+  EXPECT_EQ(count, seg.segment_size);
+  for (int c : count) EXPECT_GT(c, 0);
+  EXPECT_TRUE(std::is_sorted(count.rbegin(), count.rend())) << "ids not by decreasing size";
+}
+
+TEST(Segmentation, EveryValidPointInExactlyOneSegmentUnorganized) {
+  const Scene s = small_fused();
+  const Segmentation seg = segment_scene(s, low_res());
+  EXPECT_FALSE(seg.organized_path);
+  check_coverage(s, seg);
+  EXPECT_EQ(seg.dropped_points, 0u);
+}
+
+TEST(Segmentation, EveryValidPointInExactlyOneSegmentOrganized) {
+  const Scene s = small_frame();
+  const Segmentation seg = segment_scene(s, low_res());
+  EXPECT_TRUE(seg.organized_path);
+  check_coverage(s, seg);
+}
+
+TEST(Segmentation, SegmentsFollowTheGrowthRuleUnorganized) {
+  const Scene s = testing::fused_room(2, 40, 30, 0.002);
+  SegmentationParams prm = low_res();
+  prm.min_segment_size = 1;  // no merging: the raw growth result
+  const Segmentation seg = segment_scene(s, prm);
+  EXPECT_GT(seg.num_segments, 3);
+  check_growth_rule(s, seg, prm, false);
+}
+
+TEST(Segmentation, SegmentsFollowTheGrowthRuleWithPaperThreshold) {
+  const Scene s = testing::fused_room(2, 40, 30, 0.002);
+  SegmentationParams prm = low_res();
+  prm.min_segment_size = 1;
+  prm.distance_factor = 0.1;  // the paper's text
+  prm.seed = 7;
+  const Segmentation seg = segment_scene(s, prm);
+  check_growth_rule(s, seg, prm, false);
+}
+
+TEST(Segmentation, SegmentsFollowTheGrowthRuleOrganized) {
+  const Scene s = testing::render_frame(
+      testing::room_boxes(), testing::look_at({1.2, 1.5, 1.8}, {-0.3, 0.6, -1.5}), 48, 36, 0.003);
+  SegmentationParams prm = low_res();
+  prm.min_segment_size = 1;
+  const Segmentation seg = segment_scene(s, prm);
+  ASSERT_TRUE(seg.organized_path);
+  check_growth_rule(s, seg, prm, true);
+}
+
+TEST(Segmentation, SameSeedSameOutput) {
+  const Scene s = small_fused(0.003);
+  SegmentationParams prm = low_res();
+  prm.seed = 42;
+  const Segmentation a = segment_scene(s, prm), b = segment_scene(s, prm);
+  EXPECT_EQ(a.segment, b.segment);
+  EXPECT_EQ(a.num_segments, b.num_segments);
+  prm.threads = 1;  // threads change only the normal estimation's schedule
+  const Segmentation c = segment_scene(s, prm);
+  EXPECT_EQ(a.segment, c.segment);
+  // Another seed is still a valid segmentation of the same points.
+  prm.seed = 43;
+  check_coverage(s, segment_scene(s, prm));
+}
+
+TEST(Segmentation, NormalsPointTowardsTheirCamera) {
+  const Scene s = small_fused();
+  const Segmentation seg = segment_scene(s, low_res());
+  for (std::size_t p = 0; p < s.size(); ++p) {
+    if (!s.xyz[p].allFinite()) {
+      EXPECT_FALSE(seg.normal[p].allFinite());
+      continue;
+    }
+    const Eigen::Vector3f to_cam = camera_of_point(s, p).cast<float>() - s.xyz[p];
+    EXPECT_NEAR(seg.normal[p].norm(), 1.0f, 1e-4f);
+    EXPECT_GE(seg.normal[p].dot(to_cam), 0.0f) << "point " << p;
+  }
+}
+
+TEST(Segmentation, NormalsOfAPlaneAreItsNormal) {
+  // A noiseless floor seen from above: every normal is +y (up, towards the camera).
+  const Scene s = testing::render_frame({{{-3, -0.05f, -3}, {3, 0, 3}}},
+                                        testing::look_at({0, 1.5, 1.0}, {0, 0, -1}), 160, 120);
+  std::vector<Eigen::Vector3f> n;
+  std::vector<float> c;
+  estimate_normals(s, low_res(), n, c);
+  SegmentationParams general = low_res();
+  general.use_organized_fast_path = false;
+  std::vector<Eigen::Vector3f> n2;
+  std::vector<float> c2;
+  estimate_normals(s, general, n2, c2);
+  int checked = 0;
+  for (std::size_t p = 0; p < s.size(); ++p) {
+    if (!s.xyz[p].allFinite()) continue;
+    EXPECT_GT(n[p].y(), 0.999f);
+    EXPECT_GT(n2[p].y(), 0.999f);
+    EXPECT_LT(c[p], 1e-3f);
+    ++checked;
+  }
+  EXPECT_GT(checked, 500);
+}
+
+TEST(Segmentation, CameraFromViewsOrSensorOrigin) {
+  Scene s;
+  s.xyz = {{1, 2, 3}, {4, 5, 6}};
+  s.sensor_origin = {0.5, 0.0, 0.0};
+  EXPECT_EQ(camera_of_point(s, 0), Eigen::Vector3d(0.5, 0, 0));
+  s.views.resize(2);
+  s.views[1].pose.translation() = Eigen::Vector3d(9, 8, 7);
+  s.view = {1, kNone};
+  EXPECT_EQ(camera_of_point(s, 0), Eigen::Vector3d(9, 8, 7));
+  EXPECT_EQ(camera_of_point(s, 1), Eigen::Vector3d(0.5, 0, 0));
+}
+
+TEST(Segmentation, PerpendicularFacesAreSeparateSegments) {
+  const Scene s = small_frame(0.0);
+  const Segmentation seg = segment_scene(s, low_res());
+  const SegmentationQuality q = evaluate_segmentation(s.label, seg.segment, s.width, s.height);
+  EXPECT_LT(q.under_segmentation_error, 0.02);
+  EXPECT_GT(q.pure_point_fraction, 0.97);
+}
+
+TEST(Segmentation, OrganizedAndGeneralPathsAgreeOnCleanGeometry) {
+  const Scene s = small_frame(0.0);
+  SegmentationParams general = low_res();
+  general.use_organized_fast_path = false;
+  const Segmentation a = segment_scene(s, low_res()), b = segment_scene(s, general);
+  EXPECT_TRUE(a.organized_path);
+  EXPECT_FALSE(b.organized_path);
+  const SegmentationQuality qa = evaluate_segmentation(s.label, a.segment);
+  const SegmentationQuality qb = evaluate_segmentation(s.label, b.segment);
+  EXPECT_GT(qa.pure_point_fraction, 0.97);
+  EXPECT_GT(qb.pure_point_fraction, 0.95);  // kNN normals blur creases a little more
+}
+
+TEST(Segmentation, SmallSegmentPolicies) {
+  Scene s = small_frame(0.0);
+  // An isolated speck of 5 points far from everything.
+  for (int k = 0; k < 5; ++k) {
+    s.xyz[static_cast<std::size_t>(k)] = Eigen::Vector3f(5.0f + 0.001f * k, 5.0f, 5.0f);
+    s.label[static_cast<std::size_t>(k)] = 999;
+  }
+  SegmentationParams prm = low_res();
+  prm.min_segment_size = 50;
+  prm.use_organized_fast_path = false;
+  const Segmentation keep = segment_scene(s, prm);
+  check_coverage(s, keep);
+  EXPECT_EQ(keep.dropped_points, 0u);
+  EXPECT_GT(keep.merged_points, 0u);
+  // The speck is out of reach of every large segment: it stays a segment of its own, alone.
+  const std::int32_t speck = keep.segment[0];
+  EXPECT_EQ(keep.segment_size[static_cast<std::size_t>(speck)], 5);
+  for (int k = 1; k < 5; ++k) EXPECT_EQ(keep.segment[static_cast<std::size_t>(k)], speck);
+  prm.small_segment_policy = SmallSegmentPolicy::merge_then_drop;
+  const Segmentation drop = segment_scene(s, prm);
+  // Exactly the points of keep's small (unmerged) segments are dropped.
+  std::size_t small_points = 0;
+  for (std::size_t p = 0; p < s.size(); ++p) {
+    if (keep.segment[p] == kNone) continue;
+    const bool small = keep.segment_size[static_cast<std::size_t>(keep.segment[p])] < 50;
+    small_points += small ? 1 : 0;
+    EXPECT_EQ(drop.segment[p] == kNone, small) << "point " << p;
+  }
+  EXPECT_EQ(drop.dropped_points, small_points);
+  EXPECT_GE(small_points, 5u);
+  for (int sz : drop.segment_size) EXPECT_GE(sz, 50);
+  prm.small_segment_policy = SmallSegmentPolicy::drop;
+  const Segmentation pcl_like = segment_scene(s, prm);
+  EXPECT_EQ(pcl_like.merged_points, 0u);
+  EXPECT_GE(pcl_like.dropped_points, keep.merged_points);
+  for (int sz : pcl_like.segment_size) EXPECT_GE(sz, 50);
+}
+
+TEST(Segmentation, LowestCurvatureSeedOrder) {
+  const Scene s = small_fused();
+  SegmentationParams prm = low_res();
+  prm.seed_order = SeedOrder::lowest_curvature;
+  const Segmentation seg = segment_scene(s, prm);
+  check_coverage(s, seg);
+}
+
+TEST(Segmentation, TypedErrorsForEmptyAndAllNaN) {
+  Scene empty;
+  EXPECT_THROW(segment_scene(empty), EmptyCloudError);
+  Scene nan;
+  const float q = std::numeric_limits<float>::quiet_NaN();
+  nan.xyz.assign(10, Eigen::Vector3f(q, q, q));
+  EXPECT_THROW(segment_scene(nan), EmptyCloudError);
+  nan.width = 5;
+  nan.height = 2;
+  EXPECT_THROW(segment_scene(nan), EmptyCloudError);
+  try {
+    segment_scene(nan);
+  } catch (const EmptyCloudError& e) {
+    EXPECT_NE(std::string(e.what()).find("10 points"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Segmentation, BadParametersAndScenes) {
+  const Scene s = small_frame();
+  SegmentationParams prm = low_res();
+  prm.distance_factor = 0.0;
+  EXPECT_THROW(segment_scene(s, prm), InvalidArgument);
+  prm = {};
+  prm.normal_neighbours = 2;
+  EXPECT_THROW(segment_scene(s, prm), InvalidArgument);
+  prm = {};
+  prm.min_segment_size = 0;
+  EXPECT_THROW(segment_scene(s, prm), InvalidArgument);
+  Scene bad = s;
+  bad.rgb.pop_back();
+  EXPECT_THROW(segment_scene(bad), InvalidArgument);
+}
+
+// ---- quality metrics on hand-made examples ----------------------------------------------------
+
+TEST(SegmentationQuality, HandComputedValues) {
+  // truth:     A A A A B B   (6 points)
+  // predicted: 0 0 1 1 1 kNone
+  const std::vector<std::int32_t> truth{10, 10, 10, 10, 20, 20};
+  const std::vector<std::int32_t> pred{0, 0, 1, 1, 1, kNone};
+  const SegmentationQuality q = evaluate_segmentation(truth, pred);
+  EXPECT_EQ(q.points, 6u);
+  EXPECT_EQ(q.truth_segments, 2);
+  EXPECT_EQ(q.predicted_segments, 2);
+  // G=A: S0 min(2,0)=0, S1 min(2,1)=1; G=B: S1 min(1,2)=1 -> 2/6.
+  EXPECT_NEAR(q.under_segmentation_error, 2.0 / 6.0, 1e-12);
+  EXPECT_EQ(q.over_segmentation_count, 1);               // both segments have majority A
+  EXPECT_EQ(q.missed_truth_segments, 1);                 // B is nobody's majority
+  EXPECT_NEAR(q.pure_point_fraction, 2.0 / 6.0, 1e-12);  // only S0 is pure
+  EXPECT_NEAR(q.unassigned_fraction, 1.0 / 6.0, 1e-12);
+  EXPECT_EQ(q.boundary_f1, -1.0);
+}
+
+TEST(SegmentationQuality, BoundaryScore) {
+  // 8x1 image: truth boundary between 3|4, predicted between 5|6: 2 pixels off.
+  std::vector<std::int32_t> truth(8), pred(8);
+  for (int i = 0; i < 8; ++i) {
+    truth[static_cast<std::size_t>(i)] = i < 4 ? 1 : 2;
+    pred[static_cast<std::size_t>(i)] = i < 6 ? 1 : 2;
+  }
+  QualityParams prm;
+  prm.boundary_tolerance = 0;
+  SegmentationQuality q = evaluate_segmentation(truth, pred, 8, 1, prm);
+  EXPECT_EQ(q.boundary_f1, 0.0);
+  prm.boundary_tolerance = 1;  // truth {3,4}, predicted {5,6}: 4 is within 1 of 5, 5 of 4
+  q = evaluate_segmentation(truth, pred, 8, 1, prm);
+  EXPECT_NEAR(q.boundary_recall, 0.5, 1e-12);
+  EXPECT_NEAR(q.boundary_precision, 0.5, 1e-12);
+  prm.boundary_tolerance = 3;
+  q = evaluate_segmentation(truth, pred, 8, 1, prm);
+  EXPECT_NEAR(q.boundary_f1, 1.0, 1e-12);
+  EXPECT_EQ(evaluate_segmentation(truth, truth, 8, 1).boundary_f1, 1.0);
+  EXPECT_THROW(evaluate_segmentation(truth, std::vector<std::int32_t>(3)), InvalidArgument);
+}
+
+}  // namespace
+}  // namespace scenelab

@@ -1,0 +1,168 @@
+// Small synthetic inputs for the segmentation and graph tests (and the benchmarks): axis-aligned
+// boxes seen by pinhole cameras (ray cast per pixel, optional depth noise), with the hit box face
+// as ground-truth part. Not a simulator: just known geometry to check segments against.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "scenelab/core/scene.hpp"
+
+namespace scenelab::testing {
+
+struct Box {
+  Eigen::Vector3f lo, hi;
+};
+
+/// A room: floor, two walls and a few boxes (a table top on legs, a cabinet, a monitor-like slab).
+inline std::vector<Box> room_boxes() {
+  return {
+      {{-2.5f, -0.05f, -2.5f}, {2.5f, 0.0f, 2.5f}},     // floor (y up in this world)
+      {{-2.5f, 0.0f, -2.55f}, {2.5f, 2.6f, -2.5f}},     // back wall
+      {{-2.55f, 0.0f, -2.5f}, {-2.5f, 2.6f, 2.5f}},     // left wall
+      {{-1.0f, 0.70f, -1.8f}, {0.6f, 0.75f, -1.0f}},    // table top
+      {{-0.95f, 0.0f, -1.75f}, {-0.9f, 0.70f, -1.7f}},  // leg
+      {{0.5f, 0.0f, -1.1f}, {0.55f, 0.70f, -1.05f}},    // leg
+      {{-0.3f, 0.75f, -1.7f}, {0.2f, 1.1f, -1.65f}},    // monitor
+      {{1.2f, 0.0f, -2.4f}, {2.0f, 1.2f, -1.8f}},       // cabinet
+      {{-2.0f, 0.0f, 0.5f}, {-1.4f, 0.45f, 1.1f}},      // crate
+  };
+}
+
+/// Ray against box: entry distance and face (0..5: -x,+x,-y,+y,-z,+z), or false.
+inline bool hit_box(const Eigen::Vector3f& o, const Eigen::Vector3f& d, const Box& b, float& t_hit,
+                    int& face) {
+  float t0 = 0.0f, t1 = std::numeric_limits<float>::infinity();
+  int f0 = -1;
+  for (int k = 0; k < 3; ++k) {
+    if (std::abs(d[k]) < 1e-12f) {
+      if (o[k] < b.lo[k] || o[k] > b.hi[k]) return false;
+      continue;
+    }
+    float ta = (b.lo[k] - o[k]) / d[k], tb = (b.hi[k] - o[k]) / d[k];
+    int fa = 2 * k, fb = 2 * k + 1;
+    if (ta > tb) {
+      std::swap(ta, tb);
+      std::swap(fa, fb);
+    }
+    if (ta > t0) {
+      t0 = ta;
+      f0 = fa;
+    }
+    t1 = std::min(t1, tb);
+    if (t0 > t1) return false;
+  }
+  if (f0 < 0) return false;  // camera inside the box
+  t_hit = t0;
+  face = f0;
+  return true;
+}
+
+/// Camera at `eye` looking at `target` (world y up); returns camera-to-world with camera z
+/// forward, y down, as scenelab::View::pose.
+inline Eigen::Isometry3d look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
+  const Eigen::Vector3d z = (target - eye).normalized();
+  const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitY()).normalized();
+  const Eigen::Vector3d y = z.cross(x);
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.linear().col(0) = x;
+  pose.linear().col(1) = y;
+  pose.linear().col(2) = z;
+  pose.translation() = eye;
+  return pose;
+}
+
+/// Renders one organized frame (w x h, NaN where nothing is hit within 8 m) into a Scene with
+/// one view; label = box * 6 + face. Depth noise sigma = noise * depth^2 along the ray.
+inline Scene render_frame(const std::vector<Box>& boxes, const Eigen::Isometry3d& pose, int w,
+                          int h, double noise = 0.0, std::uint64_t seed = 1) {
+  Scene s;
+  s.width = w;
+  s.height = h;
+  View view;
+  view.pose = pose;
+  view.intrinsics.width = w;
+  view.intrinsics.height = h;
+  view.intrinsics.fx = view.intrinsics.fy = 525.0 * w / 640.0;
+  view.intrinsics.cx = (w - 1) / 2.0;
+  view.intrinsics.cy = (h - 1) / 2.0;
+  s.views.push_back(view);
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<float> gauss(0.0f, 1.0f);
+  const Eigen::Vector3f o = pose.translation().cast<float>();
+  const Eigen::Matrix3f r = pose.linear().cast<float>();
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (int v = 0; v < h; ++v)
+    for (int u = 0; u < w; ++u) {
+      const Eigen::Vector3f dc(
+          (u - static_cast<float>(view.intrinsics.cx)) / static_cast<float>(view.intrinsics.fx),
+          (v - static_cast<float>(view.intrinsics.cy)) / static_cast<float>(view.intrinsics.fy),
+          1.0f);
+      const Eigen::Vector3f d = r * dc;
+      float best = 8.0f * d.norm();
+      int best_label = kNone;
+      for (std::size_t b = 0; b < boxes.size(); ++b) {
+        float t;
+        int face;
+        if (hit_box(o, d, boxes[b], t, face) && t < best) {
+          best = t;
+          best_label = static_cast<int>(b) * 6 + face;
+        }
+      }
+      Eigen::Vector3f p(nan, nan, nan);
+      if (best_label != kNone) {
+        float t = best;
+        if (noise > 0.0) {
+          const float z = t;  // depth along the optical axis (dc.z() == 1)
+          t += static_cast<float>(noise) * z * z * gauss(rng);
+        }
+        p = o + t * d;
+      }
+      s.xyz.push_back(p);
+      s.rgb.push_back({static_cast<std::uint8_t>(40 * (best_label % 6)),
+                       static_cast<std::uint8_t>(17 * (best_label / 6)), 128});
+      s.view.push_back(best_label == kNone ? kNone : 0);
+      s.pixel_u.push_back(u);
+      s.pixel_v.push_back(v);
+      s.label.push_back(best_label);
+    }
+  return s;
+}
+
+/// Fuses frames from several cameras into one unorganized Scene (invalid pixels dropped, views
+/// kept, labels kept).
+inline Scene fuse(const std::vector<Scene>& frames) {
+  Scene out;
+  for (const Scene& f : frames) {
+    const auto base = static_cast<std::int32_t>(out.views.size());
+    out.views.push_back(f.views.front());
+    for (std::size_t p = 0; p < f.size(); ++p) {
+      if (!f.xyz[p].allFinite()) continue;
+      out.xyz.push_back(f.xyz[p]);
+      out.rgb.push_back(f.rgb[p]);
+      out.view.push_back(base);
+      out.pixel_u.push_back(f.pixel_u[p]);
+      out.pixel_v.push_back(f.pixel_v[p]);
+      out.label.push_back(f.label[p]);
+    }
+  }
+  return out;
+}
+
+/// The standard test room seen from `n` cameras around it, w x h each, fused.
+inline Scene fused_room(int n, int w, int h, double noise = 0.0) {
+  std::vector<Scene> frames;
+  for (int k = 0; k < n; ++k) {
+    const double a = -0.6 + 1.2 * k / std::max(1, n - 1);
+    const Eigen::Vector3d eye(1.8 * std::sin(a), 1.6, 1.8 * std::cos(a) + 0.2);
+    frames.push_back(render_frame(room_boxes(), look_at(eye, {-0.3, 0.6, -1.5}), w, h, noise,
+                                  static_cast<std::uint64_t>(k + 1)));
+  }
+  return fuse(frames);
+}
+
+}  // namespace scenelab::testing
