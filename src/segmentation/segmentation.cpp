@@ -18,8 +18,6 @@ namespace {
 using detail::VoxelGrid;
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
-/// Rounds of small-segment merging (each reaches small_segment_merge_radius further).
-constexpr int kMergeRounds = 8;
 
 /// Runs f(begin, end) over [0, n) split into `threads` contiguous chunks of at least `grain`.
 template <class F>
@@ -97,65 +95,64 @@ void normal_from_sums(const Eigen::Vector3d& s1, const Eigen::Matrix3d& s2, int 
   curvature = sum > 0.0 ? static_cast<float>(ev[0] / sum) : 0.0f;
 }
 
-/// Cell side for which the grid holds about `target` points per occupied cell (surfaces: the
-/// occupancy grows as the square of the side). A few trial builds starting from `start`.
-float fit_cell(const std::vector<Eigen::Vector3f>& xyz, const std::vector<std::uint32_t>& pts,
-               double target, float start, VoxelGrid& grid) {
-  float cell = start;
-  for (int trial = 0; trial < 4; ++trial) {
-    grid.build(xyz, pts, cell);
-    const double occupancy = static_cast<double>(pts.size()) /
-                             static_cast<double>(std::max<std::size_t>(1, grid.num_cells()));
-    const double ratio = target / occupancy;
-    if (ratio > 0.6 && ratio < 1.7) break;
-    cell = static_cast<float>(cell * std::sqrt(std::clamp(ratio, 0.01, 100.0)));
-    if (trial == 3) grid.build(xyz, pts, cell);
-  }
-  return cell;
-}
-
 // ---- normals ---------------------------------------------------------------------------------
 
 void normals_unorganized(const Scene& scene, const PointFrame& f, const SegmentationParams& params,
                          std::vector<Eigen::Vector3f>& normal, std::vector<float>& curvature) {
-  const int k = params.normal_neighbours;
+  // Support: the ball of radius normal_radius_factor * d(p) (the 3D counterpart of the organized
+  // window), sampled evenly: every m-th point of each grid cell meeting the ball's box, m chosen
+  // so that about normal_neighbours points are taken.
+  const float fac = static_cast<float>(params.normal_radius_factor);
+  std::vector<float> radii;
+  radii.reserve(f.valid.size() / 7 + 1);
+  for (std::size_t k = 0; k < f.valid.size(); k += 7) radii.push_back(fac * f.depth[f.valid[k]]);
+  std::nth_element(radii.begin(), radii.begin() + radii.size() / 2, radii.end());
   VoxelGrid grid;
-  fit_cell(scene.xyz, f.valid, 2.0 * k, 0.02f, grid);
-  const float c = grid.cell();
+  grid.build(scene.xyz, f.valid, std::max(radii[radii.size() / 2], 1e-4f));
+  const std::size_t want = static_cast<std::size_t>(params.normal_neighbours);
   parallel_for(grid.size(), params.threads, 4096, [&](std::size_t b, std::size_t e) {
-    std::vector<std::pair<float, std::uint32_t>> cand;
-    cand.reserve(512);
+    std::vector<std::uint32_t> cells;
+    cells.reserve(64);
     for (std::size_t s = b; s < e; ++s) {
-      const Eigen::Vector3f& p = grid.position(s);
-      auto gather = [&](float half) {
-        cand.clear();
-        const Eigen::Vector3f h(half, half, half);
-        grid.for_each_cell(p - h, p + h, [&](std::uint32_t cell) {
-          for (std::uint32_t q = grid.cell_begin(cell); q < grid.cell_end(cell); ++q)
-            cand.emplace_back((grid.position(q) - p).squaredNorm(), q);
-        });
-      };
-      gather(0.5f * c);
-      bool done = false;
-      if (cand.size() >= static_cast<std::size_t>(k)) {
-        std::nth_element(cand.begin(), cand.begin() + (k - 1), cand.end());
-        done = cand[static_cast<std::size_t>(k - 1)].first <= 0.25f * c * c;
-      }
-      if (!done) {
-        gather(c);
-        if (cand.size() > static_cast<std::size_t>(k))
-          std::nth_element(cand.begin(), cand.begin() + (k - 1), cand.end());
-      }
-      const std::size_t m = std::min(cand.size(), static_cast<std::size_t>(k));
-      Eigen::Vector3d s1 = Eigen::Vector3d::Zero();
-      Eigen::Matrix3d s2 = Eigen::Matrix3d::Zero();
-      for (std::size_t j = 0; j < m; ++j) {
-        const Eigen::Vector3d d = (grid.position(cand[j].second) - p).cast<double>();
-        s1 += d;
-        s2 += d * d.transpose();
-      }
+      const Eigen::Vector3f p = grid.position(s);
       const std::uint32_t o = grid.original(s);
-      normal_from_sums(s1, s2, static_cast<int>(m), f.camera[o] - p, normal[o], curvature[o]);
+      const float r = fac * f.depth[o];
+      const float r2 = r * r;
+      const Eigen::Vector3f rr(r, r, r);
+      cells.clear();
+      std::size_t total = 0;
+      grid.for_each_cell(p - rr, p + rr, [&](std::uint32_t c) {
+        cells.push_back(c);
+        total += grid.cell_end(c) - grid.cell_begin(c);
+      });
+      // The box holds about 6/pi times the ball's points on a surface through its centre.
+      const std::size_t step = std::max<std::size_t>(1, total / (2 * want));
+      float sx = 0, sy = 0, sz = 0, sxx = 0, sxy = 0, sxz = 0, syy = 0, syz = 0, szz = 0;
+      int m = 0;
+      for (std::uint32_t c : cells) {
+        const std::uint32_t cb = grid.cell_begin(c), ce = grid.cell_end(c);
+        // Offset by the point so that neighbouring points sample different subsets.
+        for (std::uint32_t k = cb + static_cast<std::uint32_t>((s + c) % step); k < ce;
+             k += static_cast<std::uint32_t>(step)) {
+          const Eigen::Vector3f d = grid.position(k) - p;
+          const float d2 = d.squaredNorm();
+          if (d2 > r2) continue;
+          sx += d.x();
+          sy += d.y();
+          sz += d.z();
+          sxx += d.x() * d.x();
+          sxy += d.x() * d.y();
+          sxz += d.x() * d.z();
+          syy += d.y() * d.y();
+          syz += d.y() * d.z();
+          szz += d.z() * d.z();
+          ++m;
+        }
+      }
+      Eigen::Matrix3d s2;
+      s2 << sxx, sxy, sxz, sxy, syy, syz, sxz, syz, szz;
+      normal_from_sums(Eigen::Vector3d(sx, sy, sz), s2, m, f.camera[o] - p, normal[o],
+                       curvature[o]);
     }
   });
 }
@@ -370,7 +367,7 @@ Grown grow_organized(const Scene& scene, const PointFrame& f,
 // ---- small segments and numbering ------------------------------------------------------------
 
 void finish(const Scene& scene, const PointFrame& f, const SegmentationParams& params, Grown& g,
-            VoxelGrid* grid_or_null, Segmentation& out) {
+            Segmentation& out) {
   const std::size_t n = scene.size();
   const int min_size = params.min_segment_size;
   std::vector<std::int32_t>& rank = g.rank;
@@ -385,52 +382,70 @@ void finish(const Scene& scene, const PointFrame& f, const SegmentationParams& p
                      params.small_segment_merge_radius > 0.0;
   bool any_large = small.size() < f.valid.size();
   if (merge && !small.empty() && any_large) {
-    VoxelGrid local;
+    // A grid of half the merge radius over all valid points; rounds until nothing changes:
+    // round k settles each pending point whose nearest point settled before round k (a large
+    // segment's point, or one merged earlier) is within the radius, taking its segment. After
+    // the first round only pending points near cells that changed are looked at again.
     const float radius = static_cast<float>(params.small_segment_merge_radius);
-    if (grid_or_null == nullptr) {
-      local.build(scene.xyz, f.valid, std::max(radius * 0.5f, 1e-3f));
-      grid_or_null = &local;
-    }
-    const VoxelGrid& grid = *grid_or_null;
-    // settled_round: 0 for points of large segments, k for points merged in round k.
+    VoxelGrid grid;
+    grid.build(scene.xyz, f.valid, std::max(radius * 0.5f, 1e-4f));
     constexpr int kUnsettled = std::numeric_limits<int>::max();
     std::vector<int> settled_round(n, kUnsettled);
     for (std::uint32_t p : f.valid)
       if (label[p] != kNone) settled_round[p] = 0;
-    std::vector<std::uint32_t> pending = small;
+    std::vector<int> cell_stamp(grid.num_cells(), 0), near_stamp(grid.num_cells(), 0);
+    std::vector<int> point_stamp(n, 0);
+    std::vector<std::uint32_t> candidates = small, dirty_cells;
     std::vector<std::pair<std::uint32_t, std::int32_t>> found;
     const Eigen::Vector3f rr(radius, radius, radius);
     const float r2 = radius * radius;
-    for (int round = 1; round <= kMergeRounds && !pending.empty(); ++round) {
+    for (int round = 1; !candidates.empty(); ++round) {
       found.clear();
-      std::vector<std::uint32_t> still;
-      for (std::uint32_t p : pending) {
+      for (std::uint32_t p : candidates) {
         const Eigen::Vector3f& pp = scene.xyz[p];
         float best = r2;
         std::int32_t best_label = kNone;
         grid.for_each_cell(pp - rr, pp + rr, [&](std::uint32_t c) {
-          for (std::uint32_t s = grid.cell_begin(c); s < grid.cell_end(c); ++s) {
-            const std::uint32_t q = grid.original(s);
+          for (std::uint32_t k = grid.cell_begin(c); k < grid.cell_end(c); ++k) {
+            const std::uint32_t q = grid.original(k);
             if (settled_round[q] >= round) continue;
-            const float d2 = (grid.position(s) - pp).squaredNorm();
+            const float d2 = (grid.position(k) - pp).squaredNorm();
             if (d2 < best) {
               best = d2;
               best_label = label[q];
             }
           }
         });
-        if (best_label != kNone)
-          found.emplace_back(p, best_label);
-        else
-          still.push_back(p);
+        if (best_label != kNone) found.emplace_back(p, best_label);
       }
       if (found.empty()) break;
+      dirty_cells.clear();
       for (const auto& [p, l] : found) {
         label[p] = l;
         settled_round[p] = round;
+        const Eigen::Vector3f& pp = scene.xyz[p];
+        const std::int64_t c =
+            grid.find(grid.coord(pp.x()), grid.coord(pp.y()), grid.coord(pp.z()));
+        if (c >= 0 && cell_stamp[static_cast<std::size_t>(c)] != round) {
+          cell_stamp[static_cast<std::size_t>(c)] = round;
+          dirty_cells.push_back(static_cast<std::uint32_t>(c));
+        }
       }
       merged += found.size();
-      pending.swap(still);
+      candidates.clear();
+      for (std::uint32_t c : dirty_cells) {
+        const Eigen::Vector3f& any = grid.position(grid.cell_begin(c));
+        grid.for_each_cell(any - rr - rr, any + rr + rr, [&](std::uint32_t d) {
+          if (near_stamp[d] == round) return;
+          near_stamp[d] = round;
+          for (std::uint32_t k = grid.cell_begin(d); k < grid.cell_end(d); ++k) {
+            const std::uint32_t q = grid.original(k);
+            if (settled_round[q] != kUnsettled || point_stamp[q] == round) continue;
+            point_stamp[q] = round;
+            candidates.push_back(q);
+          }
+        });
+      }
     }
   }
   // Unsettled small points: keep their own (small) segment, or drop.
@@ -522,11 +537,11 @@ Segmentation segment_scene(const Scene& scene, const SegmentationParams& params)
   const std::vector<std::uint32_t> seeds = seed_order(f, out.curvature, params);
   if (out.organized_path) {
     Grown g = grow_organized(scene, f, out.normal, out.curvature, seeds, params);
-    finish(scene, f, params, g, nullptr, out);
+    finish(scene, f, params, g, out);
   } else {
     VoxelGrid grid;
     Grown g = grow_unorganized(scene, f, out.normal, out.curvature, seeds, params, grid);
-    finish(scene, f, params, g, &grid, out);
+    finish(scene, f, params, g, out);
   }
   return out;
 }

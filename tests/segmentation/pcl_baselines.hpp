@@ -1,6 +1,7 @@
-// PCL baselines for the comparison test and the benchmarks ONLY (never the library): loading a
-// mOSD frame into a Scene, and pcl::NormalEstimationOMP + pcl::RegionGrowing / RegionGrowingRGB
-// at the settings of PCL's own tutorials, returning a per-point segment id (kNone: unassigned).
+// PCL baselines for the comparison test and the benchmarks ONLY (never the library), plus loading
+// a mOSD frame (io's reader); the baselines are pcl::NormalEstimationOMP + pcl::RegionGrowing /
+// RegionGrowingRGB at the settings of PCL's own tutorials, returning a per-point segment id (kNone:
+// unassigned).
 #pragma once
 
 #include <pcl/features/normal_3d_omp.h>
@@ -18,26 +19,16 @@
 
 #include "scenelab/core/error.hpp"
 #include "scenelab/core/scene.hpp"
+#include "scenelab/io/point_cloud.hpp"
 
 namespace scenelab::testing {
 
-/// A mOSD frame (FIELDS label x y z rgba, organized) as a Scene: xyz (NaN invalid), rgb, width,
-/// height, sensor_origin from VIEWPOINT, and label = the part label (kNone for label 0).
+/// A mOSD frame (FIELDS label x y z rgba, organized) read by io's reader, with the part label
+/// 0 (invalid) turned into kNone so that it is left out of the quality figures.
 inline Scene load_mosd(const std::filesystem::path& path) {
-  pcl::PointCloud<pcl::PointXYZRGBL> cloud;
-  if (pcl::io::loadPCDFile(path.string(), cloud) != 0) throw IoError("cannot read", path.string());
-  Scene s;
-  s.width = static_cast<int>(cloud.width);
-  s.height = static_cast<int>(cloud.height);
-  if (cloud.height <= 1) s.width = s.height = 0;
-  s.sensor_origin = cloud.sensor_origin_.head<3>().cast<double>();
-  const float nan = std::numeric_limits<float>::quiet_NaN();
-  for (const auto& p : cloud.points) {
-    const bool ok = std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
-    s.xyz.push_back(ok ? Eigen::Vector3f(p.x, p.y, p.z) : Eigen::Vector3f(nan, nan, nan));
-    s.rgb.push_back({p.r, p.g, p.b});
-    s.label.push_back(ok && p.label != 0 ? static_cast<std::int32_t>(p.label) : kNone);
-  }
+  Scene s = read_point_cloud(path);
+  for (std::size_t i = 0; i < s.label.size(); ++i)
+    if (s.label[i] == 0 || !s.xyz[i].allFinite()) s.label[i] = kNone;
   return s;
 }
 

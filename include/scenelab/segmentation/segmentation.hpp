@@ -24,7 +24,9 @@ inline constexpr double kPaperCurvatureThreshold = 1.0;
 /// What happens to the points of segments smaller than min_segment_size.
 enum class SmallSegmentPolicy {
   /// Each such point takes the segment of its nearest point in a large segment within
-  /// small_segment_merge_radius (repeated up to 8 rounds, so gaps fill from their borders inward);
+  /// small_segment_merge_radius (repeated until nothing changes, so regions of small segments fill
+  /// from their borders
+  /// inward);
   /// the small
   /// segments that are still out of reach (isolated clusters) are kept as segments of their own.
   /// Every valid point ends in exactly one segment.
@@ -65,8 +67,11 @@ struct SegmentationParams {
   double small_segment_merge_radius = 0.05;
   SeedOrder seed_order = SeedOrder::random;
   std::uint64_t seed = 0;
-  /// Unorganized clouds: normals by PCA over this many nearest neighbours (the point included).
-  int normal_neighbours = 12;
+  /// Unorganized (and fused) clouds: normals by PCA over about normal_neighbours points sampled
+  /// evenly from the ball of radius normal_radius_factor * d(p) around the point (0.015 d spans
+  /// about 8 Kinect pixels, as the organized window).
+  double normal_radius_factor = 0.015;
+  int normal_neighbours = 25;
   /// Organized frames: normals by PCA over a 5 x 5 grid of pixels spread over the window of
   /// (2w+1)^2 pixels around the point (every pixel for w <= 2, every (w/2)-th beyond) ...
   int organized_normal_window = 8;

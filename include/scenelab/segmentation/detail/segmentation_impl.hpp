@@ -44,6 +44,8 @@ inline void validate(const SegmentationParams& params) {
       !std::isfinite(params.small_segment_merge_radius))
     fail("small_segment_merge_radius", "must be finite and >= 0");
   if (params.normal_neighbours < 3) fail("normal_neighbours", "must be at least 3");
+  if (!(params.normal_radius_factor > 0.0) || !std::isfinite(params.normal_radius_factor))
+    fail("normal_radius_factor", "must be finite and > 0");
   if (params.organized_normal_window < 1) fail("organized_normal_window", "must be at least 1");
   if (!(params.normal_depth_gate > 0.0) || !std::isfinite(params.normal_depth_gate))
     fail("normal_depth_gate", "must be finite and > 0");

@@ -1,0 +1,114 @@
+// Speed of normals + region growing + segment graph (scenelab) against pcl::NormalEstimationOMP +
+// pcl::RegionGrowing (PCL tutorial settings) on the same clouds in the same run: a synthetic fused
+// room of 1,000,000 points (4 ray-cast 640x480 views) and a real 307,200-point mOSD frame.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+
+#include "../../tests/segmentation/pcl_baselines.hpp"
+#include "../../tests/segmentation/synthetic_scene.hpp"
+#include "scenelab/graph/segment_graph.hpp"
+#include "scenelab/segmentation/segmentation.hpp"
+
+namespace scenelab {
+namespace {
+
+/// The fused room: 4 views of 640x480 with depth noise (sigma 0.0005 z^2 along the ray), fused
+/// and thinned by a fixed stride to exactly 1,000,000 points. Not sim/'s simulator (which had
+/// not landed when this was written): known boxes seen by ray casting.
+const Scene& fused_room_1m() {
+  static const Scene scene = [] {
+    Scene s = testing::fused_room(4, 640, 480, 0.0005);
+    const std::size_t n = s.size(), target = 1000000;
+    if (n <= target) return s;
+    Scene t;
+    t.views = s.views;
+    for (std::size_t k = 0; k < target; ++k) {
+      const std::size_t p = k * n / target;
+      t.xyz.push_back(s.xyz[p]);
+      t.rgb.push_back(s.rgb[p]);
+      t.view.push_back(s.view[p]);
+      t.pixel_u.push_back(s.pixel_u[p]);
+      t.pixel_v.push_back(s.pixel_v[p]);
+      t.label.push_back(s.label[p]);
+    }
+    return t;
+  }();
+  return scene;
+}
+
+const Scene& mosd_frame() {
+  static const Scene scene = testing::load_mosd(std::string(SCENELAB_SOURCE_DIR) +
+                                                "/../shared/data/kinect/mosd-learn/learn0.pcd");
+  return scene;
+}
+
+void run_scenelab(benchmark::State& state, const Scene& s) {
+  SegmentGraphParams gp;
+  gp.context_range = 0.3;
+  int segments = 0, edges = 0;
+  for (auto _ : state) {
+    const Segmentation seg = segment_scene(s);
+    const SegmentGraph g = build_segment_graph(s, seg, gp);
+    segments = seg.num_segments;
+    edges = g.num_edges();
+    benchmark::DoNotOptimize(g.edges.data());
+  }
+  state.counters["points"] = static_cast<double>(s.size());
+  state.counters["segments"] = segments;
+  state.counters["edges"] = edges;
+}
+
+void run_pcl(benchmark::State& state, const Scene& s) {
+  pcl::PointCloud<pcl::PointXYZRGB>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZRGB>);
+  std::vector<std::uint32_t> index;
+  testing::to_pcl(s, *cloud, index);
+  int segments = 0;
+  for (auto _ : state) {
+    const std::vector<std::int32_t> seg = testing::pcl_region_growing(cloud, index, s.size(), 2);
+    segments = seg.empty() ? 0 : *std::max_element(seg.begin(), seg.end()) + 1;
+    benchmark::DoNotOptimize(seg.data());
+  }
+  state.counters["points"] = static_cast<double>(cloud->size());
+  state.counters["segments"] = segments;
+}
+
+void BM_Scenelab_FusedRoom1M(benchmark::State& state) { run_scenelab(state, fused_room_1m()); }
+void BM_Pcl_FusedRoom1M(benchmark::State& state) { run_pcl(state, fused_room_1m()); }
+void BM_Scenelab_MosdFrame(benchmark::State& state) { run_scenelab(state, mosd_frame()); }
+void BM_Pcl_MosdFrame(benchmark::State& state) { run_pcl(state, mosd_frame()); }
+
+void BM_Scenelab_FusedRoom1M_NormalsOnly(benchmark::State& state) {
+  std::vector<Eigen::Vector3f> n;
+  std::vector<float> c;
+  for (auto _ : state) {
+    estimate_normals(fused_room_1m(), {}, n, c);
+    benchmark::DoNotOptimize(n.data());
+  }
+}
+
+void BM_Scenelab_FusedRoom1M_GraphOnly(benchmark::State& state) {
+  const Segmentation seg = segment_scene(fused_room_1m());
+  for (auto _ : state) {
+    const SegmentGraph g = build_segment_graph(fused_room_1m(), seg);
+    benchmark::DoNotOptimize(g.edges.data());
+  }
+}
+
+BENCHMARK(BM_Scenelab_FusedRoom1M)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+BENCHMARK(BM_Pcl_FusedRoom1M)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+BENCHMARK(BM_Scenelab_MosdFrame)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
+BENCHMARK(BM_Pcl_MosdFrame)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+BENCHMARK(BM_Scenelab_FusedRoom1M_NormalsOnly)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(3);
+BENCHMARK(BM_Scenelab_FusedRoom1M_GraphOnly)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(3);
+
+}  // namespace
+}  // namespace scenelab
+
+BENCHMARK_MAIN();

@@ -1,0 +1,109 @@
+// `scenelab segment SCENE --out SCENE [--json]`: region-growing segmentation and the segment
+// graph of a scene bundle or a plain PCD/PLY file; writes the scene with a segment id per point
+// (a bundle, or a PCD when --out ends in .pcd) and reports points, segments, edges and seconds.
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "command.hpp"
+#include "scenelab/core/error.hpp"
+#include "scenelab/graph/segment_graph.hpp"
+#include "scenelab/io/point_cloud.hpp"
+#include "scenelab/io/scene_bundle.hpp"
+#include "scenelab/segmentation/segmentation.hpp"
+
+namespace scenelab::cli {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+struct SegmentOptions {
+  std::string input, output;
+  bool as_json = false;
+  double context_range = 0.0;  // 0: default_context_range(scene.kind)
+  double distance_factor = SegmentationParams{}.distance_factor;
+  double normal_angle_deg = SegmentationParams{}.normal_angle_deg;
+  int min_segment_size = SegmentationParams{}.min_segment_size;
+  std::uint64_t seed = 0;
+};
+
+bool ends_with_pcd(const std::string& path) {
+  std::string ext = fs::path(path).extension().string();
+  for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext == ".pcd";
+}
+
+void run(const SegmentOptions& o) {
+  std::error_code ec;
+  if (!fs::exists(o.input, ec)) throw IoError("does not exist", o.input);
+  const bool bundle = fs::is_directory(o.input, ec);
+  if (bundle && !is_scene_bundle(o.input))
+    throw IoError("folder is not a scene bundle (cloud.pcd + views.json)", o.input);
+  Scene scene = bundle ? read_scene_bundle(o.input) : read_point_cloud(o.input);
+  SegmentationParams params;
+  params.distance_factor = o.distance_factor;
+  params.normal_angle_deg = o.normal_angle_deg;
+  params.min_segment_size = o.min_segment_size;
+  params.seed = o.seed;
+  SegmentGraphParams graph_params;
+  graph_params.context_range =
+      o.context_range > 0.0 ? o.context_range : default_context_range(scene.kind);
+  const auto t0 = std::chrono::steady_clock::now();
+  const Segmentation seg = segment_scene(scene, params);
+  const SegmentGraph graph = build_segment_graph(scene, seg, graph_params);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  scene.segment = seg.segment;
+  if (ends_with_pcd(o.output)) {
+    if (bundle) throw InvalidArgument("a scene bundle must be written as a bundle", o.output);
+    write_pcd(scene, o.output);
+  } else {
+    write_scene_bundle(scene, o.output);
+  }
+  json j;
+  j["points"] = scene.size();
+  j["valid_points"] = seg.valid_points;
+  j["segments"] = seg.num_segments;
+  j["edges"] = graph.edges.size();
+  j["undirected_edges"] = graph.edges.size() / 2;
+  j["seconds"] = seconds;
+  j["context_range"] = graph_params.context_range;
+  j["organized_path"] = seg.organized_path;
+  j["merged_points"] = seg.merged_points;
+  j["dropped_points"] = seg.dropped_points;
+  j["out"] = o.output;
+  if (o.as_json) {
+    std::cout << j.dump() << "\n";
+  } else {
+    std::cout << o.input << ": " << seg.num_segments << " segments over " << seg.valid_points
+              << " valid of " << scene.size() << " points, " << graph.edges.size() / 2
+              << " segment pairs within " << graph_params.context_range << " m, " << seconds
+              << " s -> " << o.output << "\n";
+  }
+}
+
+const Registration kSegment{
+    "segment", [](CLI::App& app) {
+      auto* cmd = app.add_subcommand(
+          "segment", "Over-segment a scene by region growing and build its segment graph");
+      auto o = std::make_shared<SegmentOptions>();
+      cmd->add_option("SCENE", o->input, "scene bundle folder, or a .pcd/.ply file")->required();
+      cmd->add_option("--out", o->output,
+                      "output: a scene bundle folder, or a .pcd file (plain PCD/PLY input only) "
+                      "with a segment field")
+          ->required();
+      cmd->add_flag("--json", o->as_json, "print one JSON object on stdout");
+      cmd->add_option("--context-range", o->context_range,
+                      "metres; default by scene kind: office 0.3, home 0.6, other 0.3");
+      cmd->add_option("--distance-factor", o->distance_factor,
+                      "growth distance threshold / distance to camera (paper text: 0.1)");
+      cmd->add_option("--normal-angle", o->normal_angle_deg, "degrees");
+      cmd->add_option("--min-segment-size", o->min_segment_size, "points");
+      cmd->add_option("--seed", o->seed, "seed of the random seed order");
+      cmd->callback([o] { run(*o); });
+    }};
+
+}  // namespace
+}  // namespace scenelab::cli

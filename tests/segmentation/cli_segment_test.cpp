@@ -1,0 +1,119 @@
+// `scenelab segment` through the real binary: a real mOSD frame to a PCD with a segment field and
+// to a bundle, a bundle round trip, and typed one-line errors for all-NaN and empty clouds.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <limits>
+#include <nlohmann/json.hpp>
+
+#include "io/test_util.hpp"
+#include "scenelab/io/point_cloud.hpp"
+#include "scenelab/io/scene_bundle.hpp"
+#include "segmentation/synthetic_scene.hpp"
+
+namespace scenelab {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct CliResult {
+  int code = -1;
+  std::string out, err;
+};
+
+CliResult run_cli(const std::string& args) {
+  test::TempDir dir;
+  const fs::path out = dir.path() / "out", err = dir.path() / "err";
+  const std::string cmd = std::string("'") + SCENELAB_CLI + "' " + args + " >'" + out.string() +
+                          "' 2>'" + err.string() + "'";
+  const int status = std::system(cmd.c_str());
+  CliResult r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = test::read_file(out);
+  r.err = test::read_file(err);
+  return r;
+}
+
+const char* kFrame = "../shared/data/kinect/mosd-learn/learn0.pcd";
+
+TEST(CliSegment, RealFrameToPcdWithSegmentField) {
+  test::TempDir dir;
+  const fs::path out = dir.path() / "seg.pcd";
+  const CliResult r = run_cli(std::string("segment ") + kFrame + " --out '" + out.string() + "' --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* key : {"points", "valid_points", "segments", "edges", "seconds"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  const Scene in = read_point_cloud(kFrame);
+  EXPECT_EQ(j["points"], in.size());
+  EXPECT_EQ(j["valid_points"], in.valid_points());
+  EXPECT_GT(j["segments"].get<int>(), 1);
+  EXPECT_EQ(j["edges"].get<int>() % 2, 0);  // both directions
+  EXPECT_GT(j["seconds"].get<double>(), 0.0);
+  const Scene back = read_point_cloud(out);
+  ASSERT_TRUE(back.has_segments());
+  ASSERT_EQ(back.size(), in.size());
+  EXPECT_EQ(back.width, 640);
+  int max_id = -1;
+  for (std::size_t p = 0; p < back.size(); ++p) {
+    EXPECT_EQ(back.segment[p] == kNone, !in.xyz[p].allFinite()) << "point " << p;
+    max_id = std::max(max_id, back.segment[p]);
+  }
+  EXPECT_EQ(max_id + 1, j["segments"].get<int>());
+}
+
+TEST(CliSegment, BundleInBundleOut) {
+  test::TempDir dir;
+  Scene s = testing::render_frame(testing::room_boxes(),
+                                  testing::look_at({1.2, 1.5, 1.8}, {-0.3, 0.6, -1.5}), 160, 120);
+  s.label.clear();  // not a built-in label set's ids
+  s.kind = "home";
+  write_scene_bundle(s, dir.path() / "in");
+  const CliResult r = run_cli("segment '" + (dir.path() / "in").string() + "' --out '" +
+                        (dir.path() / "out").string() + "' --json --distance-factor 0.04");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_DOUBLE_EQ(j["context_range"].get<double>(), 0.6);  // home
+  const Scene back = read_scene_bundle(dir.path() / "out");
+  ASSERT_TRUE(back.has_segments());
+  EXPECT_EQ(back.views.size(), 1u);
+  EXPECT_EQ(back.size(), s.size());
+  // A bundle cannot be flattened into a PCD.
+  const CliResult bad = run_cli("segment '" + (dir.path() / "in").string() + "' --out '" +
+                          (dir.path() / "x.pcd").string() + "'");
+  EXPECT_NE(bad.code, 0);
+}
+
+TEST(CliSegment, AllNaNCloudIsATypedError) {
+  test::TempDir dir;
+  Scene s;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  s.xyz.assign(12, Eigen::Vector3f(nan, nan, nan));
+  s.width = 4;
+  s.height = 3;
+  write_pcd(s, dir.path() / "nan.pcd");
+  const CliResult r = run_cli("segment '" + (dir.path() / "nan.pcd").string() + "' --out '" +
+                        (dir.path() / "o.pcd").string() + "'");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_NE(r.err.find("finite"), std::string::npos) << r.err;
+  EXPECT_EQ(r.out, "");
+  EXPECT_FALSE(fs::exists(dir.path() / "o.pcd"));
+}
+
+TEST(CliSegment, EmptyCloudIsATypedError) {
+  test::TempDir dir;
+  test::write_file(dir.path() / "empty.pcd",
+                   "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
+                   "WIDTH 0\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 0\nDATA ascii\n");
+  const CliResult r = run_cli("segment '" + (dir.path() / "empty.pcd").string() + "' --out '" +
+                        (dir.path() / "o.pcd").string() + "'");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_EQ(r.out, "");
+}
+
+}  // namespace
+}  // namespace scenelab
