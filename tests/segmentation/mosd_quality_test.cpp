@@ -22,17 +22,20 @@ namespace {
 const std::filesystem::path kMosd = "../shared/data/kinect/mosd-learn";
 
 /// The learn<N>.pcd frames present (11 here: boxes, stacked boxes, occluded objects, cylinders),
-/// by N; SCENELAB_MOSD_FRAMES=K limits the run to the first K.
+/// by N. SCENELAB_MOSD_FRAMES=all runs all of them (the docs' table); otherwise every third
+/// (learn0, 17, 28, 40) to keep CI's release pass short.
 std::vector<int> frames() {
-  std::vector<int> out;
+  std::vector<int> all;
   for (const auto& e : std::filesystem::directory_iterator(kMosd)) {
     const std::string name = e.path().filename().string();
     if (name.rfind("learn", 0) == 0 && e.path().extension() == ".pcd")
-      out.push_back(std::stoi(name.substr(5)));
+      all.push_back(std::stoi(name.substr(5)));
   }
-  std::sort(out.begin(), out.end());
-  if (const char* env = std::getenv("SCENELAB_MOSD_FRAMES"))
-    out.resize(std::min(out.size(), static_cast<std::size_t>(std::max(1, std::atoi(env)))));
+  std::sort(all.begin(), all.end());
+  const char* env = std::getenv("SCENELAB_MOSD_FRAMES");
+  if (env != nullptr && std::string(env) == "all") return all;
+  std::vector<int> out;
+  for (std::size_t k = 0; k < all.size(); k += 3) out.push_back(all[k]);
   return out;
 }
 
