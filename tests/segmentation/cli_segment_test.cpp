@@ -41,7 +41,8 @@ const char* kFrame = "../shared/data/kinect/mosd-learn/learn0.pcd";
 TEST(CliSegment, RealFrameToPcdWithSegmentField) {
   test::TempDir dir;
   const fs::path out = dir.path() / "seg.pcd";
-  const CliResult r = run_cli(std::string("segment ") + kFrame + " --out '" + out.string() + "' --json");
+  const CliResult r =
+      run_cli(std::string("segment ") + kFrame + " --out '" + out.string() + "' --json");
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   for (const char* key : {"points", "valid_points", "segments", "edges", "seconds"})
@@ -72,7 +73,7 @@ TEST(CliSegment, BundleInBundleOut) {
   s.kind = "home";
   write_scene_bundle(s, dir.path() / "in");
   const CliResult r = run_cli("segment '" + (dir.path() / "in").string() + "' --out '" +
-                        (dir.path() / "out").string() + "' --json --distance-factor 0.04");
+                              (dir.path() / "out").string() + "' --json --distance-factor 0.04");
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_DOUBLE_EQ(j["context_range"].get<double>(), 0.6);  // home
@@ -82,7 +83,7 @@ TEST(CliSegment, BundleInBundleOut) {
   EXPECT_EQ(back.size(), s.size());
   // A bundle cannot be flattened into a PCD.
   const CliResult bad = run_cli("segment '" + (dir.path() / "in").string() + "' --out '" +
-                          (dir.path() / "x.pcd").string() + "'");
+                                (dir.path() / "x.pcd").string() + "'");
   EXPECT_NE(bad.code, 0);
 }
 
@@ -95,7 +96,7 @@ TEST(CliSegment, AllNaNCloudIsATypedError) {
   s.height = 3;
   write_pcd(s, dir.path() / "nan.pcd");
   const CliResult r = run_cli("segment '" + (dir.path() / "nan.pcd").string() + "' --out '" +
-                        (dir.path() / "o.pcd").string() + "'");
+                              (dir.path() / "o.pcd").string() + "'");
   EXPECT_EQ(r.code, 1);
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   EXPECT_NE(r.err.find("finite"), std::string::npos) << r.err;
@@ -109,7 +110,7 @@ TEST(CliSegment, EmptyCloudIsATypedError) {
                    "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
                    "WIDTH 0\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 0\nDATA ascii\n");
   const CliResult r = run_cli("segment '" + (dir.path() / "empty.pcd").string() + "' --out '" +
-                        (dir.path() / "o.pcd").string() + "'");
+                              (dir.path() / "o.pcd").string() + "'");
   EXPECT_EQ(r.code, 1);
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   EXPECT_EQ(r.out, "");
