@@ -1,0 +1,92 @@
+// k-fold experiments that produce the paper's table: per fold, binning fitted on the training
+// scenes, C chosen by cross-validation inside the training scenes only, the structural SVM
+// trained at that C, and the test scenes labelled one label per node (MIP or exact, and
+// QPBO-rounded). Also the max_class baseline and multi-label attribute experiments.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "scenelab/core/dataset.hpp"
+#include "scenelab/eval/metrics.hpp"
+#include "scenelab/learning/ssvm.hpp"
+#include "scenelab/model/model.hpp"
+
+namespace scenelab {
+
+struct ExperimentParams {
+  std::string variant = "parsimon";  ///< node_only, assoc, nonassoc, parsimon or max_class
+  std::string features = "all";      ///< image, shape or all (node features)
+  LabelSpace label_space = LabelSpace::classes;
+  int folds = 4;  ///< the published folds when the dataset has this many, else contiguous groups
+  int max_folds = 0;              ///< run only the first max_folds folds (0: all)
+  std::string inference = "mip";  ///< test-time one-label inference: mip, exact or qpbo
+  double C = 0.0;                 ///< > 0: use this C; 0: choose from C_grid by inner CV
+  std::vector<double> C_grid = {0.3, 3.0, 30.0};
+  int inner_folds = 3;
+  /// Bin raw node features per fold on the training scenes (when the dataset has raw node
+  /// features); false: use the dataset's given binned columns.
+  bool rebin_nodes = true;
+  /// Associative edge columns = dataset.num_assoc_edge_features * this (the Cornell files give A
+  /// in raw edge features; each is 10 binned columns).
+  int assoc_columns_per_feature = 10;
+  double mip_time_limit_seconds = 60.0;
+  TrainParams train;
+};
+
+struct FoldReport {
+  int fold = 0;
+  double C = 0.0;
+  std::vector<std::pair<double, double>> c_scores;  ///< (C, inner-CV accuracy)
+  double train_seconds = 0.0;
+  int iterations = 0;
+  bool converged = false;
+  Metrics metrics;       ///< with params.inference
+  Metrics metrics_qpbo;  ///< QPBO, rounded to one label per node
+  std::vector<double> inference_ms;
+  int optimal = 0;  ///< test scenes solved to proven optimality
+  int scenes = 0;
+};
+
+struct ExperimentReport {
+  std::string variant, features, inference_method;
+  Metrics metrics;       ///< averaged over folds
+  Metrics metrics_qpbo;  ///< averaged over folds
+  std::vector<FoldReport> folds;
+  double train_seconds = 0.0;  ///< total over folds, including C selection
+  double median_ms = 0.0, max_ms = 0.0;
+  bool all_optimal = true;
+};
+
+/// A copy of the scene without nodes whose label is -1 (and the edges touching them).
+SegmentScene drop_unlabelled(const SegmentScene& scene);
+
+/// The published folds when there are `k` of them, else k contiguous groups in scene order.
+std::vector<Fold> make_folds(const SegmentDataset& dataset, int k);
+
+/// An untrained model for training on `train` scenes of the dataset: feature subset, node
+/// binning fitted on those scenes only, clique layout, edge_scale = nodes / edges of `train`.
+Model make_fold_model(const SegmentDataset& dataset, const std::vector<int>& train,
+                      const ExperimentParams& params);
+
+/// Trains on `train` scenes (unlabelled nodes removed) at C.
+Model train_on(const SegmentDataset& dataset, const std::vector<int>& train,
+               const ExperimentParams& params, double C, TrainResult* record = nullptr);
+
+/// One label per node by `method` ("mip", "exact", "qpbo" = QPBO then rounded). Sets the
+/// solver's milliseconds and whether it proved optimality.
+std::vector<int> predict_labels(const Model& model, const SegmentScene& scene,
+                                const std::string& method, double mip_time_limit,
+                                double* ms = nullptr, bool* optimal = nullptr);
+
+/// N x K attribute (or class) indicators by QPBO without the one-label constraint.
+Eigen::MatrixXd predict_multilabel(const Model& model, const SegmentScene& scene);
+
+/// Chooses C from params.C_grid by inner cross-validation on `train` only.
+double select_C(const SegmentDataset& dataset, const std::vector<int>& train,
+                const ExperimentParams& params, std::vector<std::pair<double, double>>* scores);
+
+/// The whole k-fold experiment.
+ExperimentReport run_experiment(const SegmentDataset& dataset, const ExperimentParams& params);
+
+}  // namespace scenelab

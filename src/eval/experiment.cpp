@@ -1,0 +1,366 @@
+// The compiled part of eval/experiment.hpp: fold set-up, per-fold binning and C selection
+// inside the training scenes, training, test-time inference and the fold-averaged figures.
+#include "scenelab/eval/experiment.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <map>
+#include <numeric>
+
+#include "scenelab/core/error.hpp"
+
+#if __has_include("scenelab/inference/solve.hpp")
+#include "scenelab/inference/mip.hpp"
+#include "scenelab/inference/qpbo.hpp"
+#include "scenelab/inference/solve.hpp"
+#define SCENELAB_HAVE_SOLVERS 1
+#endif
+
+namespace scenelab {
+
+SegmentScene drop_unlabelled(const SegmentScene& scene) {
+  SegmentScene out;
+  out.name = scene.name;
+  std::vector<int> index(static_cast<std::size_t>(scene.num_nodes()), -1);
+  std::vector<int> kept;
+  for (int i = 0; i < scene.num_nodes(); ++i)
+    if (scene.labels[static_cast<std::size_t>(i)] >= 0) {
+      index[static_cast<std::size_t>(i)] = static_cast<int>(kept.size());
+      kept.push_back(i);
+    }
+  const auto n = static_cast<Eigen::Index>(kept.size());
+  out.node_features.resize(n, scene.node_features.cols());
+  out.raw_node_features.resize(scene.raw_node_features.cols() ? n : 0,
+                               scene.raw_node_features.cols());
+  for (Eigen::Index r = 0; r < n; ++r) {
+    const int i = kept[static_cast<std::size_t>(r)];
+    out.segment_ids.push_back(scene.segment_ids[static_cast<std::size_t>(i)]);
+    out.labels.push_back(scene.labels[static_cast<std::size_t>(i)]);
+    out.node_features.row(r) = scene.node_features.row(i);
+    if (scene.raw_node_features.cols())
+      out.raw_node_features.row(r) = scene.raw_node_features.row(i);
+  }
+  std::vector<int> kept_edges;
+  for (int e = 0; e < scene.num_edges(); ++e) {
+    const Edge& edge = scene.edges[static_cast<std::size_t>(e)];
+    const int a = index[static_cast<std::size_t>(edge.i)],
+              b = index[static_cast<std::size_t>(edge.j)];
+    if (a >= 0 && b >= 0) {
+      out.edges.push_back({a, b});
+      kept_edges.push_back(e);
+    }
+  }
+  out.edge_features.resize(static_cast<Eigen::Index>(kept_edges.size()),
+                           scene.edge_features.cols());
+  if (scene.edge_features.rows() == scene.num_edges())
+    for (std::size_t r = 0; r < kept_edges.size(); ++r)
+      out.edge_features.row(static_cast<Eigen::Index>(r)) = scene.edge_features.row(kept_edges[r]);
+  return out;
+}
+
+std::vector<Fold> make_folds(const SegmentDataset& dataset, int k) {
+  if (static_cast<int>(dataset.folds.size()) == k) return dataset.folds;
+  const int n = static_cast<int>(dataset.scenes.size());
+  if (k < 2 || k > n)
+    throw InvalidArgument("cannot make " + std::to_string(k) + " folds of " + std::to_string(n) +
+                          " scenes");
+  std::vector<Fold> folds(static_cast<std::size_t>(k));
+  for (int f = 0; f < k; ++f) {
+    const int lo = f * n / k, hi = (f + 1) * n / k;
+    for (int s = 0; s < n; ++s) (s >= lo && s < hi ? folds[f].test : folds[f].train).push_back(s);
+  }
+  return folds;
+}
+
+Model make_fold_model(const SegmentDataset& dataset, const std::vector<int>& train,
+                      const ExperimentParams& params) {
+  if (train.empty()) throw InvalidArgument("no training scenes");
+  const Variant variant = parse_variant(params.variant);
+  FeatureSpec fs;
+  // "all": every raw node feature of the dataset; image / shape: Cornell column subsets.
+  if (params.features != "all") fs.node_features = cornell_feature_subset(params.features);
+  const SegmentScene& first = dataset.scenes[static_cast<std::size_t>(train[0])];
+  const bool have_raw = first.raw_node_features.cols() > 0 || !dataset.node_binned;
+  fs.num_raw_node_features =
+      dataset.node_binned ? static_cast<int>(first.node_features.cols()) / dataset.bins_per_feature
+                          : static_cast<int>(first.node_features.cols());
+  if (first.raw_node_features.cols() > 0)
+    fs.num_raw_node_features = static_cast<int>(first.raw_node_features.cols());
+  for (int f : fs.node_features)
+    if (f >= fs.num_raw_node_features)
+      throw InvalidArgument("feature set '" + params.features + "' needs 52 Cornell node features",
+                            dataset.source);
+  if (fs.node_features.empty())
+    for (int f = 0; f < fs.num_raw_node_features; ++f) fs.node_features.push_back(f);
+  fs.bins_per_feature = dataset.bins_per_feature;
+  fs.node_given_binned = dataset.node_binned && !(params.rebin_nodes && have_raw);
+  std::vector<SegmentScene> kept;
+  for (int s : train) kept.push_back(drop_unlabelled(dataset.scenes[static_cast<std::size_t>(s)]));
+  if (!fs.node_given_binned) {
+    std::vector<Eigen::MatrixXd> cols;
+    for (const auto& s : kept) {
+      const Eigen::MatrixXd& raw =
+          s.raw_node_features.cols() ? s.raw_node_features : s.node_features;
+      Eigen::MatrixXd sel(raw.rows(), static_cast<Eigen::Index>(fs.node_features.size()));
+      for (std::size_t c = 0; c < fs.node_features.size(); ++c)
+        sel.col(static_cast<Eigen::Index>(c)) = raw.col(fs.node_features[c]);
+      cols.push_back(std::move(sel));
+    }
+    std::vector<const Eigen::MatrixXd*> ptrs;
+    for (const auto& c : cols) ptrs.push_back(&c);
+    fs.node_binning = fit_binning(ptrs, dataset.bins_per_feature);
+  }
+  fs.num_edge_columns = static_cast<int>(first.edge_features.cols());
+  fs.num_assoc_edge_columns = std::min(
+      fs.num_edge_columns, dataset.num_assoc_edge_features * params.assoc_columns_per_feature);
+  long nodes = 0, edges = 0;
+  for (const auto& s : kept) {
+    nodes += s.num_nodes();
+    edges += s.num_edges();
+  }
+  const double edge_scale = edges > 0 ? static_cast<double>(nodes) / edges : 1.0;
+  return make_model(variant, params.label_space, dataset.label_set, fs, true, edge_scale);
+}
+
+Model train_on(const SegmentDataset& dataset, const std::vector<int>& train,
+               const ExperimentParams& params, double C, TrainResult* record) {
+  Model model = make_fold_model(dataset, train, params);
+  std::vector<SegmentScene> kept;
+  for (int s : train) kept.push_back(drop_unlabelled(dataset.scenes[static_cast<std::size_t>(s)]));
+  std::vector<const SegmentScene*> ptrs;
+  for (const auto& s : kept) ptrs.push_back(&s);
+  const auto examples = make_examples(model, ptrs, params.train.loss);
+  TrainParams tp = params.train;
+  tp.C = C;
+  TrainResult r = train_ssvm(model, examples, tp);
+  if (record) *record = std::move(r);
+  return model;
+}
+
+std::vector<int> predict_labels(const Model& model, const SegmentScene& scene,
+                                const std::string& method, double mip_time_limit, double* ms,
+                                bool* optimal) {
+  const PreparedScene prepared = prepare_scene(model, scene);
+  const Energy energy = build_energy(model, prepared);
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<int> labels;
+  bool opt = true;
+  if (model.groups.empty() || energy.num_edges() == 0) {
+    // Without edges every solver's optimum is the per-node argmax (exact).
+    labels = solve_without_edges(energy, LabelConstraint::exactly_one).label;
+  } else {
+#ifdef SCENELAB_HAVE_SOLVERS
+    if (method == "qpbo") {
+      const Labeling lab = solve_qpbo(energy);
+      labels = round_to_one_label(lab, energy);
+      // An integral roof-dual solution with exactly one label per node is feasible for the
+      // one-label problem and optimal for its relaxation, hence optimal.
+      opt = true;
+      for (Eigen::Index i = 0; i < lab.y.rows() && opt; ++i) {
+        double sum = 0.0;
+        for (Eigen::Index k = 0; k < lab.y.cols(); ++k) {
+          if (lab.y(i, k) != 0.0 && lab.y(i, k) != 1.0) opt = false;
+          sum += lab.y(i, k);
+        }
+        if (sum != 1.0) opt = false;
+      }
+    } else {
+      Labeling lab;
+      if (method == "mip") {
+        MipParams mp;
+        mp.constraint = LabelConstraint::exactly_one;
+        mp.time_limit_seconds = mip_time_limit;
+        lab = solve_mip(energy, mp);
+      } else {
+        lab = solve(energy, parse_inference_method(method), LabelConstraint::exactly_one);
+      }
+      labels = lab.label;
+      opt = lab.stats.status == SolveStatus::optimal;
+    }
+#else
+    (void)mip_time_limit;
+    throw SolverError("inference solvers are not available in this build (method " + method + ")");
+#endif
+  }
+  if (ms)
+    *ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  if (optimal) *optimal = opt;
+  return labels;
+}
+
+Eigen::MatrixXd predict_multilabel(const Model& model, const SegmentScene& scene) {
+  const PreparedScene prepared = prepare_scene(model, scene);
+  const Energy energy = build_energy(model, prepared);
+  if (model.groups.empty() || energy.num_edges() == 0)
+    return solve_without_edges(energy, LabelConstraint::any).y;
+#ifdef SCENELAB_HAVE_SOLVERS
+  Eigen::MatrixXd y = solve_qpbo(energy).y;
+  // A half-integral indicator is undecided by the relaxation; count it as not predicted.
+  return (y.array() >= 0.75).cast<double>().matrix();
+#else
+  throw SolverError("QPBO is not available in this build");
+#endif
+}
+
+namespace {
+
+double accuracy(const Model& model, const SegmentDataset& dataset, const std::vector<int>& test,
+                const ExperimentParams& params, const std::string& method) {
+  long correct = 0, total = 0;
+  for (int s : test) {
+    const SegmentScene scene = drop_unlabelled(dataset.scenes[static_cast<std::size_t>(s)]);
+    if (params.label_space == LabelSpace::attributes) {
+      const Eigen::MatrixXd pred = predict_multilabel(model, scene);
+      const Eigen::MatrixXd truth = target_matrix(model, scene);
+      // F1-like agreement over indicators for choosing C.
+      correct += static_cast<long>(((pred.array() >= 0.5) == (truth.array() >= 0.5)).count());
+      total += truth.size();
+      continue;
+    }
+    const auto labels = predict_labels(model, scene, method, params.mip_time_limit_seconds);
+    for (std::size_t i = 0; i < labels.size(); ++i) {
+      correct += labels[i] == scene.labels[i];
+      ++total;
+    }
+  }
+  return total ? static_cast<double>(correct) / total : 0.0;
+}
+
+}  // namespace
+
+double select_C(const SegmentDataset& dataset, const std::vector<int>& train,
+                const ExperimentParams& params, std::vector<std::pair<double, double>>* scores) {
+  if (params.C_grid.empty()) throw InvalidArgument("empty C grid");
+  if (params.C_grid.size() == 1) return params.C_grid[0];
+  const int k = std::min<int>(params.inner_folds, static_cast<int>(train.size()));
+  if (k < 2) return params.C_grid[0];
+  double best_C = params.C_grid[0], best = -1.0;
+  for (double C : params.C_grid) {
+    double sum = 0.0;
+    for (int f = 0; f < k; ++f) {
+      std::vector<int> inner_train, inner_test;
+      const int n = static_cast<int>(train.size());
+      for (int t = 0; t < n; ++t)
+        (t >= f * n / k && t < (f + 1) * n / k ? inner_test : inner_train)
+            .push_back(train[static_cast<std::size_t>(t)]);
+      const Model model = train_on(dataset, inner_train, params, C);
+      // QPBO-rounded inference inside C selection (fast); the test folds use params.inference.
+      sum += accuracy(model, dataset, inner_test, params, "qpbo");
+    }
+    const double score = sum / k;
+    if (scores) scores->emplace_back(C, score);
+    if (params.train.progress) std::fprintf(stderr, "C %.4g inner-CV accuracy %.4f\n", C, score);
+    if (score > best + 1e-12) {
+      best = score;
+      best_C = C;
+    }
+  }
+  return best_C;
+}
+
+ExperimentReport run_experiment(const SegmentDataset& dataset, const ExperimentParams& params) {
+  ExperimentReport report;
+  report.variant = params.variant;
+  report.features = params.features;
+  report.inference_method = params.inference;
+  const std::vector<Fold> folds = make_folds(dataset, params.folds);
+  const int K = params.label_space == LabelSpace::classes
+                    ? dataset.label_set.size()
+                    : static_cast<int>(dataset.label_set.attribute_names.size());
+  const bool max_class = params.variant == "max_class";
+  if (!max_class) (void)parse_variant(params.variant);
+  std::vector<Metrics> per_fold, per_fold_qpbo;
+  std::vector<double> all_ms;
+  const int nfolds = params.max_folds > 0
+                         ? std::min<int>(params.max_folds, static_cast<int>(folds.size()))
+                         : static_cast<int>(folds.size());
+  for (int f = 0; f < nfolds; ++f) {
+    const Fold& fold = folds[static_cast<std::size_t>(f)];
+    FoldReport fr;
+    fr.fold = f + 1;
+    std::vector<int> truth, pred, pred_qpbo;
+    Eigen::MatrixXd mtruth(0, K), mpred(0, K);
+    const auto start = std::chrono::steady_clock::now();
+    Model model;
+    int majority = 0;
+    if (max_class) {
+      std::vector<int> count(static_cast<std::size_t>(dataset.label_set.size()), 0);
+      for (int s : fold.train)
+        for (int l : dataset.scenes[static_cast<std::size_t>(s)].labels)
+          if (l >= 0) ++count[static_cast<std::size_t>(l)];
+      majority = static_cast<int>(std::max_element(count.begin(), count.end()) - count.begin());
+    } else {
+      fr.C = params.C > 0.0 ? params.C : select_C(dataset, fold.train, params, &fr.c_scores);
+      TrainResult rec;
+      model = train_on(dataset, fold.train, params, fr.C, &rec);
+      fr.iterations = static_cast<int>(rec.history.size());
+      fr.converged = rec.converged;
+    }
+    fr.train_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    for (int s : fold.test) {
+      const SegmentScene scene = drop_unlabelled(dataset.scenes[static_cast<std::size_t>(s)]);
+      ++fr.scenes;
+      if (params.label_space == LabelSpace::attributes) {
+        if (max_class) throw InvalidArgument("max_class has no attribute variant");
+        const Eigen::MatrixXd t = target_matrix(model, scene);
+        const Eigen::MatrixXd p = predict_multilabel(model, scene);
+        Eigen::MatrixXd t2(mtruth.rows() + t.rows(), K), p2(mpred.rows() + p.rows(), K);
+        t2 << mtruth, t;
+        p2 << mpred, p;
+        mtruth = t2;
+        mpred = p2;
+        continue;
+      }
+      truth.insert(truth.end(), scene.labels.begin(), scene.labels.end());
+      if (max_class) {
+        pred.insert(pred.end(), scene.labels.size(), majority);
+        pred_qpbo.insert(pred_qpbo.end(), scene.labels.size(), majority);
+        continue;
+      }
+      double ms = 0.0;
+      bool opt = false;
+      const auto p =
+          predict_labels(model, scene, params.inference, params.mip_time_limit_seconds, &ms, &opt);
+      pred.insert(pred.end(), p.begin(), p.end());
+      fr.inference_ms.push_back(ms);
+      all_ms.push_back(ms);
+      fr.optimal += opt ? 1 : 0;
+      if (params.inference == "qpbo" || model.groups.empty()) {
+        pred_qpbo.insert(pred_qpbo.end(), p.begin(), p.end());
+      } else {
+        const auto q = predict_labels(model, scene, "qpbo", params.mip_time_limit_seconds);
+        pred_qpbo.insert(pred_qpbo.end(), q.begin(), q.end());
+      }
+    }
+    if (params.label_space == LabelSpace::attributes) {
+      fr.metrics = compute_multilabel_metrics(mtruth, mpred);
+      fr.metrics_qpbo = fr.metrics;
+    } else {
+      fr.metrics = compute_metrics(truth, pred, K);
+      fr.metrics_qpbo = compute_metrics(truth, pred_qpbo, K);
+    }
+    if (params.train.progress)
+      std::fprintf(stderr, "fold %d: C %.4g, %d iterations, train %.1fs, micro %.2f (qpbo %.2f)\n",
+                   fr.fold, fr.C, fr.iterations, fr.train_seconds, fr.metrics.micro_precision,
+                   fr.metrics_qpbo.micro_precision);
+    report.train_seconds += fr.train_seconds;
+    if (!max_class && fr.optimal < fr.scenes && params.label_space == LabelSpace::classes)
+      report.all_optimal = false;
+    per_fold.push_back(fr.metrics);
+    per_fold_qpbo.push_back(fr.metrics_qpbo);
+    report.folds.push_back(std::move(fr));
+  }
+  report.metrics = average_over_folds(per_fold);
+  report.metrics_qpbo = average_over_folds(per_fold_qpbo);
+  if (!all_ms.empty()) {
+    std::sort(all_ms.begin(), all_ms.end());
+    report.median_ms = all_ms[all_ms.size() / 2];
+    report.max_ms = all_ms.back();
+  }
+  return report;
+}
+
+}  // namespace scenelab

@@ -1,0 +1,131 @@
+// Tests of evaluation: the paper's precision/recall definitions on hand-made predictions, fold
+// averaging, the max_class baseline, and that no test scene influences training (binning
+// thresholds, chosen C, weights) in the k-fold runner.
+#include <gtest/gtest.h>
+
+#include "scenelab/core/error.hpp"
+#include "scenelab/eval/experiment.hpp"
+#include "scenelab/eval/metrics.hpp"
+#include "support/synthetic_scenes.hpp"
+
+namespace scenelab {
+namespace {
+
+TEST(Metrics, PaperDefinitions) {
+  // truth: 0 0 0 1 1 2 ; prediction: 0 0 1 1 0 0
+  const Metrics m = compute_metrics({0, 0, 0, 1, 1, 2}, {0, 0, 1, 1, 0, 0}, 3);
+  EXPECT_NEAR(m.micro_precision, 100.0 * 3 / 6, 1e-12);
+  EXPECT_NEAR(m.micro_recall, 100.0 * 3 / 6, 1e-12);
+  // class 0: predicted 4, correct 2 -> P 50, R 66.7; class 1: predicted 2, correct 1 -> P 50,
+  // R 50; class 2: never predicted (P undefined, skipped), R 0.
+  EXPECT_NEAR(m.per_class[0].precision, 50.0, 1e-12);
+  EXPECT_NEAR(m.per_class[0].recall, 200.0 / 3, 1e-12);
+  EXPECT_NEAR(m.macro_precision, 50.0, 1e-12);
+  EXPECT_NEAR(m.macro_recall, (200.0 / 3 + 50.0 + 0.0) / 3, 1e-12);
+  EXPECT_EQ(m.confusion(2, 0), 1);
+  EXPECT_EQ(m.confusion(0, 1), 1);
+  EXPECT_EQ(m.confusion.sum(), 6);
+  EXPECT_THROW(compute_metrics({0}, {0, 1}, 2), InvalidArgument);
+}
+
+TEST(Metrics, MultiLabelAndUnlabelledPredictions) {
+  Eigen::MatrixXd t(2, 2), p(2, 2);
+  t << 1, 1, 0, 1;
+  p << 1, 0, 1, 1;
+  const Metrics m = compute_multilabel_metrics(t, p);
+  EXPECT_NEAR(m.micro_precision, 100.0 * 2 / 3, 1e-12);
+  EXPECT_NEAR(m.micro_recall, 100.0 * 2 / 3, 1e-12);
+  // A node left unlabelled lowers recall, not precision.
+  const Metrics u = compute_metrics({0, 1}, {0, -1}, 2);
+  EXPECT_NEAR(u.micro_precision, 100.0, 1e-12);
+  EXPECT_NEAR(u.micro_recall, 50.0, 1e-12);
+}
+
+TEST(Metrics, FoldAverageIsTheMeanOfFolds) {
+  const Metrics a = compute_metrics({0, 0}, {0, 0}, 2),
+                b = compute_metrics({0, 1, 1, 1}, {0, 0, 0, 0}, 2);
+  const Metrics avg = average_over_folds({a, b});
+  EXPECT_NEAR(avg.micro_precision, (100.0 + 25.0) / 2, 1e-12);
+  EXPECT_EQ(avg.per_class[0].predicted, 6);
+  EXPECT_EQ(avg.confusion(1, 0), 3);
+}
+
+TEST(Experiment, DropUnlabelledRemovesNodesAndTheirEdges) {
+  auto ds = testing::synthetic_dataset({});
+  SegmentScene s = ds.scenes[0];
+  s.labels[1] = -1;
+  const SegmentScene d = drop_unlabelled(s);
+  EXPECT_EQ(d.num_nodes(), s.num_nodes() - 1);
+  EXPECT_EQ(d.num_edges(), s.num_edges() - 2 * (s.num_nodes() - 1));
+  EXPECT_EQ(d.edge_features.rows(), d.num_edges());
+  for (const Edge& e : d.edges) EXPECT_LT(std::max(e.i, e.j), d.num_nodes());
+  EXPECT_EQ(d.segment_ids[1], s.segment_ids[2]);
+}
+
+TEST(Experiment, MakeFoldsCoversEveryScene) {
+  testing::SyntheticParams sp;
+  sp.scenes = 10;
+  const auto ds = testing::synthetic_dataset(sp);
+  const auto folds = make_folds(ds, 4);
+  ASSERT_EQ(folds.size(), 4u);
+  std::vector<int> seen(10, 0);
+  for (const auto& f : folds) {
+    EXPECT_EQ(f.train.size() + f.test.size(), 10u);
+    for (int s : f.test) ++seen[s];
+  }
+  for (int c : seen) EXPECT_EQ(c, 1);
+  EXPECT_THROW(make_folds(ds, 11), InvalidArgument);
+}
+
+TEST(Experiment, MaxClassPredictsTheTrainingMajority) {
+  auto ds = testing::synthetic_dataset({});
+  ExperimentParams p;
+  p.variant = "max_class";
+  p.folds = 3;
+  const ExperimentReport r = run_experiment(ds, p);
+  ASSERT_EQ(r.folds.size(), 3u);
+  for (const auto& f : r.folds) {
+    int predicted_classes = 0;
+    for (const auto& c : f.metrics.per_class) predicted_classes += c.predicted > 0;
+    EXPECT_EQ(predicted_classes, 1);
+    EXPECT_NEAR(f.metrics.macro_precision, f.metrics.micro_precision, 1e-12);
+  }
+}
+
+TEST(Experiment, TestScenesDoNotTouchTraining) {
+  testing::SyntheticParams sp;
+  sp.scenes = 8;
+  sp.noise = 0.5;
+  const auto ds = testing::synthetic_dataset(sp);
+  ExperimentParams p;
+  p.variant = "node_only";
+  p.folds = 4;
+  p.C_grid = {0.1, 10.0};
+  p.inner_folds = 2;
+  const auto folds = make_folds(ds, 4);
+  const Fold& fold = folds[1];
+  // Perturb every test scene's features and labels.
+  SegmentDataset changed = ds;
+  for (int s : fold.test) {
+    auto& sc = changed.scenes[s];
+    sc.raw_node_features.array() += 100.0;
+    sc.node_features.setOnes();
+    for (int& l : sc.labels) l = (l + 1) % 3;
+  }
+  const Model a = make_fold_model(ds, fold.train, p), b = make_fold_model(changed, fold.train, p);
+  EXPECT_EQ(a.features.node_binning.thresholds, b.features.node_binning.thresholds);
+  EXPECT_FALSE(a.features.node_binning.empty());
+  std::vector<std::pair<double, double>> sa, sb;
+  EXPECT_EQ(select_C(ds, fold.train, p, &sa), select_C(changed, fold.train, p, &sb));
+  EXPECT_EQ(sa, sb);
+  const Model ta = train_on(ds, fold.train, p, 1.0), tb = train_on(changed, fold.train, p, 1.0);
+  EXPECT_EQ((ta.w - tb.w).cwiseAbs().maxCoeff(), 0.0);
+  // ...while perturbing a training scene does change the thresholds.
+  SegmentDataset changed_train = ds;
+  changed_train.scenes[fold.train[0]].raw_node_features.array() += 100.0;
+  EXPECT_NE(make_fold_model(changed_train, fold.train, p).features.node_binning.thresholds,
+            a.features.node_binning.thresholds);
+}
+
+}  // namespace
+}  // namespace scenelab

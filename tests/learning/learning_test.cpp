@@ -1,0 +1,162 @@
+// Tests of the structural SVM: the dual QP meets KKT, the loss-augmented score is score + loss,
+// the cutting-plane bound is monotone, and small separable problems reach zero training loss
+// (node-only with the per-node oracle, and with edges using the brute-force oracle).
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "scenelab/core/error.hpp"
+#include "scenelab/inference/brute_force.hpp"
+#include "scenelab/learning/dual_qp.hpp"
+#include "scenelab/learning/ssvm.hpp"
+#include "support/synthetic_scenes.hpp"
+
+namespace scenelab {
+namespace {
+
+TEST(DualQp, SatisfiesKktOnRandomProblems) {
+  std::mt19937 rng(11);
+  std::normal_distribution<double> g;
+  for (int trial = 0; trial < 20; ++trial) {
+    const int m = 1 + trial % 12, d = 6;
+    Eigen::MatrixXd a(d, m);
+    for (int r = 0; r < d; ++r)
+      for (int c = 0; c < m; ++c) a(r, c) = g(rng);
+    const Eigen::MatrixXd G = a.transpose() * a;
+    Eigen::VectorXd b(m);
+    for (int c = 0; c < m; ++c) b[c] = g(rng) + 0.5;
+    DualQpParams p;
+    p.C = 0.1 + trial * 0.5;
+    const DualQpResult r = solve_dual_qp(G, b, p);
+    EXPECT_LE(dual_qp_kkt_violation(G, b, p.C, r.alpha), 1e-7) << "trial " << trial;
+    EXPECT_GE(r.alpha.minCoeff(), 0.0);
+    EXPECT_LE(r.alpha.sum(), p.C + 1e-9);
+    // Strong duality with the primal over the same constraints.
+    const Eigen::VectorXd w = a * r.alpha;
+    double xi = 0.0;
+    for (int c = 0; c < m; ++c) xi = std::max(xi, b[c] - w.dot(a.col(c)));
+    EXPECT_NEAR(0.5 * w.squaredNorm() + p.C * xi, r.objective, 1e-6 * (1 + std::abs(r.objective)));
+  }
+}
+
+TEST(DualQp, KktCheckDetectsANonOptimalPoint) {
+  Eigen::MatrixXd G(2, 2);
+  G << 1, 0, 0, 1;
+  Eigen::VectorXd b(2);
+  b << 1, 1;
+  Eigen::VectorXd alpha(2);
+  alpha << 0.0, 0.0;
+  EXPECT_GT(dual_qp_kkt_violation(G, b, 10.0, alpha), 0.5);
+  EXPECT_THROW(solve_dual_qp(G, b, {0.0}), InvalidArgument);
+}
+
+Model model_for(const SegmentDataset& ds, Variant v) {
+  FeatureSpec fs;
+  fs.num_raw_node_features = 4;
+  fs.bins_per_feature = ds.bins_per_feature;
+  fs.num_edge_columns = static_cast<int>(ds.scenes[0].edge_features.cols());
+  fs.num_assoc_edge_columns = 4;
+  return make_model(v, LabelSpace::classes, ds.label_set, fs, true, 0.5);
+}
+
+std::vector<const SegmentScene*> pointers(const SegmentDataset& ds) {
+  std::vector<const SegmentScene*> out;
+  for (const auto& s : ds.scenes) out.push_back(&s);
+  return out;
+}
+
+TEST(Loss, AugmentedScoreIsScorePlusLoss) {
+  const auto ds = testing::synthetic_dataset({});
+  for (LossKind loss : {LossKind::micro, LossKind::macro}) {
+    Model m = model_for(ds, Variant::parsimon);
+    std::mt19937 rng(2);
+    std::uniform_real_distribution<double> u(-1, 1);
+    for (Eigen::Index t = 0; t < m.w.size(); ++t) m.w[t] = u(rng);
+    const auto examples = make_examples(m, pointers(ds), loss);
+    const TrainingExample& ex = examples[0];
+    double constant = 0.0;
+    const Energy aug = loss_augmented_energy(m, ex, &constant);
+    const Energy plain = build_energy(m, ex.scene);
+    for (int trial = 0; trial < 6; ++trial) {
+      Eigen::MatrixXd y(ex.y.rows(), ex.y.cols());
+      for (Eigen::Index t = 0; t < y.size(); ++t) y.data()[t] = 0.5 * (rng() % 3);
+      if (trial % 2 == 0) y = (y.array() >= 0.5).cast<double>();
+      const double lhs = relaxed_value(aug, y) + constant;
+      const double rhs = relaxed_value(plain, y) + hamming_loss(ex.y, y, ex.node_weight);
+      EXPECT_NEAR(lhs, rhs, 1e-10);
+    }
+    EXPECT_NEAR(hamming_loss(ex.y, ex.y, ex.node_weight), 0.0, 0.0);
+  }
+}
+
+TEST(Loss, MacroWeightsHaveMeanOne) {
+  const auto ds = testing::synthetic_dataset({});
+  const auto w = class_loss_weights(pointers(ds), 3, LossKind::macro);
+  double mean = 0.0;
+  int n = 0;
+  for (const auto& s : ds.scenes)
+    for (int l : s.labels) {
+      mean += w[l];
+      ++n;
+    }
+  EXPECT_NEAR(mean / n, 1.0, 1e-12);
+}
+
+TEST(Ssvm, SeparableNodeOnlyReachesZeroTrainingLoss) {
+  testing::SyntheticParams sp;
+  sp.noise = 0.05;
+  sp.scenes = 8;
+  const auto ds = testing::synthetic_dataset(sp);
+  Model m = model_for(ds, Variant::node_only);
+  const auto examples = make_examples(m, pointers(ds), LossKind::micro);
+  TrainParams tp;
+  tp.C = 1000.0;
+  tp.epsilon = 1e-4;
+  const TrainResult r = train_ssvm(m, examples, tp);
+  EXPECT_TRUE(r.converged);
+  for (const auto& ex : examples) {
+    const Labeling lab = solve_without_edges(build_energy(m, ex.scene), LabelConstraint::any);
+    EXPECT_EQ(hamming_loss(ex.y, lab.y, ex.node_weight), 0.0);
+  }
+}
+
+TEST(Ssvm, BoundIsMonotoneAndEdgesTrainWithBruteForceOracle) {
+  testing::SyntheticParams sp;
+  sp.nodes = 3;
+  sp.scenes = 4;
+  sp.noise = 0.05;
+  const auto ds = testing::synthetic_dataset(sp);
+  Model m = model_for(ds, Variant::parsimon);
+  const auto examples = make_examples(m, pointers(ds), LossKind::micro);
+  TrainParams tp;
+  tp.C = 100.0;
+  tp.epsilon = 1e-4;
+  tp.drop_inactive_after = 1000;
+  tp.oracle = [](const Energy& e) { return solve_brute_force(e, LabelConstraint::any); };
+  const TrainResult r = train_ssvm(m, examples, tp);
+  ASSERT_GE(r.history.size(), 2u);
+  for (std::size_t t = 1; t < r.history.size(); ++t) {
+    EXPECT_GE(r.history[t].dual_objective, r.history[t - 1].dual_objective - 1e-9);
+    // The dual never exceeds the primal value at any iterate.
+    EXPECT_LE(r.history[t].dual_objective, r.history[t].primal_objective + 1e-6);
+  }
+  EXPECT_TRUE(r.converged);
+  // Zero training loss under exact inference with the one-label constraint.
+  for (const auto& ex : examples) {
+    const Labeling lab = solve_brute_force(build_energy(m, ex.scene), LabelConstraint::exactly_one);
+    for (int i = 0; i < ex.y.rows(); ++i) EXPECT_EQ(ex.y(i, lab.label[i]), 1.0);
+  }
+}
+
+TEST(Ssvm, RejectsBadParameters) {
+  const auto ds = testing::synthetic_dataset({});
+  Model m = model_for(ds, Variant::node_only);
+  const auto examples = make_examples(m, pointers(ds), LossKind::micro);
+  TrainParams tp;
+  tp.C = 0.0;
+  EXPECT_THROW(train_ssvm(m, examples, tp), InvalidArgument);
+  EXPECT_THROW(train_ssvm(m, {}, TrainParams{}), InvalidArgument);
+}
+
+}  // namespace
+}  // namespace scenelab
