@@ -265,6 +265,8 @@ TrainResult train_ssvm(Model& model, const std::vector<TrainingExample>& example
     if (alpha.size() == m) warm.head(m) = alpha;
     DualQpParams qp;
     qp.C = params.C;
+    // The QP needs to be accurate well below the outer tolerance only.
+    qp.tolerance = std::min(1e-6, 0.01 * params.epsilon);
     const DualQpResult sol = solve_dual_qp(G, b, qp, warm);
     alpha = sol.alpha;
     dual = sol.objective;

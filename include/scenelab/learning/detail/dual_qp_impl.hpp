@@ -32,20 +32,38 @@ inline DualQpResult solve_dual_qp(const Eigen::MatrixXd& G, const Eigen::VectorX
   g.head(m) = b - G * a.head(m);
   g[m] = 0.0;
   const double tol = params.tolerance * (1.0 + (m ? b.cwiseAbs().maxCoeff() : 0.0));
+
   DualQpResult result;
   long step = 0;
   double gap = 0.0;
   for (; step < params.max_steps; ++step) {
-    Eigen::Index up = 0, down = -1;
+    // Working-set selection with second-order information (as in LIBSVM's WSS2): `up` has the
+    // largest gradient; `down` (alpha > 0) maximises the objective gain of the pair step.
+    Eigen::Index up = 0, down = -1, lowest = -1;
     for (Eigen::Index c = 1; c < n; ++c)
       if (g[c] > g[up]) up = c;
-    for (Eigen::Index c = 0; c < n; ++c)
-      if (a[c] > 0.0 && (down < 0 || g[c] < g[down])) down = c;
-    gap = down < 0 ? 0.0 : g[up] - g[down];
-    if (gap <= tol || up == down) break;
+    double best_gain = -1.0;
+    const double guu = up == m ? 0.0 : G(up, up);
+    for (Eigen::Index c = 0; c < n; ++c) {
+      if (a[c] <= 0.0) continue;
+      if (lowest < 0 || g[c] < g[lowest]) lowest = c;
+      const double diff = g[up] - g[c];
+      if (diff <= 0.0) continue;
+      const double eta = c == m || up == m
+                             ? (up == m ? (c == m ? 0.0 : G(c, c)) : guu)
+                             : guu + G(c, c) - 2.0 * G(up, c);
+      const double gain = eta > 1e-12 ? diff * diff / eta : diff * a[c] * 1e12;
+      if (gain > best_gain) {
+        best_gain = gain;
+        down = c;
+      }
+    }
+    gap = lowest < 0 ? 0.0 : g[up] - g[lowest];
+    if (gap <= tol || down < 0 || up == down) break;
     auto gram = [&](Eigen::Index r, Eigen::Index c) { return (r == m || c == m) ? 0.0 : G(r, c); };
     const double eta = gram(up, up) + gram(down, down) - 2.0 * gram(up, down);
-    double t = eta > 1e-300 ? gap / eta : a[down];
+    const double diff = g[up] - g[down];
+    double t = eta > 1e-300 ? diff / eta : a[down];
     t = std::min(t, a[down]);
     if (t <= 0.0) break;
     a[up] += t;
