@@ -10,11 +10,11 @@
 
 #include "scenelab/core/error.hpp"
 
-#if __has_include("scenelab/inference/solve.hpp")
 #include "scenelab/inference/mip.hpp"
 #include "scenelab/inference/qpbo.hpp"
-#include "scenelab/inference/solve.hpp"
-#define SCENELAB_HAVE_SOLVERS 1
+#if __has_include("scenelab/inference/exact.hpp")
+#include "scenelab/inference/exact.hpp"
+#define SCENELAB_HAVE_EXACT 1
 #endif
 
 namespace scenelab {
@@ -150,7 +150,6 @@ std::vector<int> predict_labels(const Model& model, const SegmentScene& scene,
     // Without edges every solver's optimum is the per-node argmax (exact).
     labels = solve_without_edges(energy, LabelConstraint::exactly_one).label;
   } else {
-#ifdef SCENELAB_HAVE_SOLVERS
     if (method == "qpbo") {
       const Labeling lab = solve_qpbo(energy);
       labels = round_to_one_label(lab, energy);
@@ -172,16 +171,19 @@ std::vector<int> predict_labels(const Model& model, const SegmentScene& scene,
         mp.constraint = LabelConstraint::exactly_one;
         mp.time_limit_seconds = mip_time_limit;
         lab = solve_mip(energy, mp);
+      } else if (method == "exact") {
+#ifdef SCENELAB_HAVE_EXACT
+        ExactParams ep;
+        lab = solve_exact(energy, ep);
+#else
+        throw SolverError("the exact solver is not available in this build");
+#endif
       } else {
-        lab = solve(energy, parse_inference_method(method), LabelConstraint::exactly_one);
+        throw InvalidArgument("unknown inference method '" + method + "' (qpbo, mip, exact)");
       }
       labels = lab.label;
       opt = lab.stats.status == SolveStatus::optimal;
     }
-#else
-    (void)mip_time_limit;
-    throw SolverError("inference solvers are not available in this build (method " + method + ")");
-#endif
   }
   if (ms)
     *ms =
@@ -195,13 +197,9 @@ Eigen::MatrixXd predict_multilabel(const Model& model, const SegmentScene& scene
   const Energy energy = build_energy(model, prepared);
   if (model.groups.empty() || energy.num_edges() == 0)
     return solve_without_edges(energy, LabelConstraint::any).y;
-#ifdef SCENELAB_HAVE_SOLVERS
   Eigen::MatrixXd y = solve_qpbo(energy).y;
   // A half-integral indicator is undecided by the relaxation; count it as not predicted.
   return (y.array() >= 0.75).cast<double>().matrix();
-#else
-  throw SolverError("QPBO is not available in this build");
-#endif
 }
 
 namespace {

@@ -10,10 +10,7 @@
 #include <thread>
 
 #include "scenelab/core/error.hpp"
-#if __has_include("scenelab/inference/qpbo.hpp")
 #include "scenelab/inference/qpbo.hpp"
-#define SCENELAB_HAVE_QPBO 1
-#endif
 #include "scenelab/learning/dual_qp.hpp"
 
 namespace scenelab {
@@ -116,9 +113,6 @@ Labeling solve_without_edges(const Energy& energy, LabelConstraint constraint) {
   return out;
 }
 
-namespace {
-
-// out += scale * (Psi(y) - Psi(ybar)), z of ybar per relaxed_z under `energy`.
 void add_psi_difference(const Model& model, const PreparedScene& scene, const Eigen::MatrixXd& y,
                         const Eigen::MatrixXd& ybar, const Energy& energy, double scale,
                         Eigen::VectorXd& out) {
@@ -141,7 +135,10 @@ void add_psi_difference(const Model& model, const PreparedScene& scene, const Ei
         const double zt = y(i, l) * y(j, k);
         const double a = ybar(i, l), b = ybar(j, k);
         const double zb =
-            (a == 0.0 || b == 0.0) ? 0.0 : relaxed_z(energy.pair(static_cast<int>(e), l, k), a, b);
+            (a == 0.0 || b == 0.0)
+                ? 0.0
+                : relaxed_z(merged_pair_score(energy, scene.reverse, static_cast<int>(e), l, k), a,
+                            b);
         const double dz = zt - zb;
         if (dz == 0.0) continue;
         Eigen::Map<Eigen::VectorXd>(base + static_cast<std::ptrdiff_t>(p) * inputs, inputs)
@@ -150,6 +147,8 @@ void add_psi_difference(const Model& model, const PreparedScene& scene, const Ei
     }
   }
 }
+
+namespace {
 
 struct OracleOutput {
   Eigen::VectorXd a;  // sum over examples of Psi(y) - Psi(ybar), / n
@@ -209,11 +208,7 @@ TrainResult train_ssvm(Model& model, const std::vector<TrainingExample>& example
       const LabelConstraint c = params.node_only_constraint;
       oracle = [c](const Energy& e) { return solve_without_edges(e, c); };
     } else {
-#ifdef SCENELAB_HAVE_QPBO
       oracle = [](const Energy& e) { return solve_qpbo(e); };
-#else
-      throw SolverError("QPBO is not available in this build; pass TrainParams::oracle");
-#endif
     }
   }
   model.w = Eigen::VectorXd::Zero(model.num_weights());

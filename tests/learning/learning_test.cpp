@@ -89,6 +89,24 @@ TEST(Loss, AugmentedScoreIsScorePlusLoss) {
   }
 }
 
+TEST(Loss, SparsePsiDifferenceEqualsDense) {
+  const auto ds = testing::synthetic_dataset({});
+  Model m = model_for(ds, Variant::nonassoc);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (Eigen::Index t = 0; t < m.w.size(); ++t) m.w[t] = u(rng);
+  const auto examples = make_examples(m, pointers(ds), LossKind::micro);
+  const TrainingExample& ex = examples[1];
+  const Energy energy = build_energy(m, ex.scene);
+  Eigen::MatrixXd ybar(ex.y.rows(), ex.y.cols());
+  for (Eigen::Index t = 0; t < ybar.size(); ++t) ybar.data()[t] = 0.5 * (rng() % 3);
+  Eigen::VectorXd sparse = Eigen::VectorXd::Zero(m.num_weights());
+  add_psi_difference(m, ex.scene, ex.y, ybar, energy, 0.5, sparse);
+  const Eigen::VectorXd dense =
+      0.5 * (joint_feature(m, ex.scene, ex.y) - joint_feature(m, ex.scene, ybar, &energy));
+  EXPECT_LE((sparse - dense).cwiseAbs().maxCoeff(), 1e-12);
+}
+
 TEST(Loss, MacroWeightsHaveMeanOne) {
   const auto ds = testing::synthetic_dataset({});
   const auto w = class_loss_weights(pointers(ds), 3, LossKind::macro);

@@ -8,6 +8,7 @@
 #include <random>
 
 #include "scenelab/core/error.hpp"
+#include "scenelab/inference/qpbo.hpp"
 #include "scenelab/model/model.hpp"
 #include "scenelab/model/model_file.hpp"
 #include "support/synthetic_scenes.hpp"
@@ -88,6 +89,20 @@ TEST(Model, ScoreEqualsWeightsDotPsiHalfIntegral) {
       EXPECT_THROW(joint_feature(m, sc, half), InvalidArgument);
     }
   }
+}
+
+TEST(Model, RelaxedValueIsTheRoofDualObjective) {
+  // Both directions of every edge are present: the merged linearisation must agree with QPBO's.
+  const auto ds = testing::synthetic_dataset({});
+  const Model m = random_model(Variant::nonassoc, ds, 12);
+  const PreparedScene sc = prepare_scene(m, ds.scenes[3]);
+  const Energy energy = build_energy(m, sc);
+  for (unsigned seed = 0; seed < 8; ++seed) {
+    const Eigen::MatrixXd y = random_y(sc.num_nodes(), 3, seed, true);
+    EXPECT_NEAR(relaxed_value(energy, y), roof_dual_objective(energy, y), 1e-10);
+  }
+  const Labeling q = solve_qpbo(energy);
+  EXPECT_NEAR(relaxed_value(energy, q.y), q.stats.bound, 1e-9);
 }
 
 TEST(Model, RelaxedZFollowsTheSignOfTheScore) {

@@ -81,6 +81,12 @@ std::vector<TrainingExample> make_examples(const Model& model,
                                            const std::vector<const SegmentScene*>& scenes,
                                            LossKind loss);
 
+/// out += scale * (Psi(x,y) - Psi(x,ybar)) for integral y, summing only over the edges where
+/// z differs (the z of ybar as joint_feature picks them under `energy`).
+void add_psi_difference(const Model& model, const PreparedScene& scene, const Eigen::MatrixXd& y,
+                        const Eigen::MatrixXd& ybar, const Energy& energy, double scale,
+                        Eigen::VectorXd& out);
+
 /// Trains model.w in place (from zero) and returns the run's record.
 TrainResult train_ssvm(Model& model, const std::vector<TrainingExample>& examples,
                        const TrainParams& params);

@@ -63,6 +63,7 @@ struct PreparedScene {
   Eigen::MatrixXd x;                 ///< N x num_node_inputs (selected binned columns, then bias)
   std::vector<Edge> edges;           ///< directed
   std::vector<Eigen::MatrixXd> phi;  ///< per edge group: E x group inputs (columns, then bias)
+  std::vector<int> reverse;          ///< per edge: index of the edge (j,i), or -1
   int num_nodes() const { return static_cast<int>(x.rows()); }
 };
 
@@ -108,8 +109,17 @@ Energy build_energy(const Model& model, const PreparedScene& scene);
 
 /// Value of the LP relaxation objective at y: each product y_il y_jk is replaced by the z
 /// the relaxation picks given y: min(y_il, y_jk) for a positive score, max(0, y_il + y_jk - 1)
-/// for a negative one (Finley & Joachims 2008). Equals Energy::evaluate for integral y.
+/// for a negative one (Finley & Joachims 2008). The terms of (i,j,l,k) and of the reverse edge
+/// (j,i,k,l) multiply the same two indicators and are merged first (the sign of their sum
+/// decides), as QPBO's roof dual does. Equals Energy::evaluate for integral y.
 double relaxed_value(const Energy& energy, const Eigen::MatrixXd& y);
+
+/// For each edge (i,j), the index of an edge (j,i), or -1.
+std::vector<int> reverse_edges(const std::vector<Edge>& edges);
+
+/// The merged score of (e,l,k) with its reverse term (see relaxed_value).
+double merged_pair_score(const Energy& energy, const std::vector<int>& reverse, int e, int l,
+                         int k);
 
 /// The z of relaxed_value for edge e, labels l,k.
 double relaxed_z(double score, double yil, double yjk);

@@ -49,9 +49,8 @@ inline DualQpResult solve_dual_qp(const Eigen::MatrixXd& G, const Eigen::VectorX
       if (lowest < 0 || g[c] < g[lowest]) lowest = c;
       const double diff = g[up] - g[c];
       if (diff <= 0.0) continue;
-      const double eta = c == m || up == m
-                             ? (up == m ? (c == m ? 0.0 : G(c, c)) : guu)
-                             : guu + G(c, c) - 2.0 * G(up, c);
+      const double eta = c == m || up == m ? (up == m ? (c == m ? 0.0 : G(c, c)) : guu)
+                                           : guu + G(c, c) - 2.0 * G(up, c);
       const double gain = eta > 1e-12 ? diff * diff / eta : diff * a[c] * 1e12;
       if (gain > best_gain) {
         best_gain = gain;

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <numeric>
 #include <string>
 
@@ -164,6 +165,7 @@ inline PreparedScene prepare_scene(const Model& model, const SegmentScene& scene
   if (model.bias) out.x.col(inputs - 1).setOnes();
 
   out.edges = scene.edges;
+  out.reverse = reverse_edges(out.edges);
   for (std::size_t g = 0; g < model.groups.size(); ++g) {
     const EdgeGroup& group = model.groups[g];
     if (scene.edge_features.cols() != fs.num_edge_columns ||
@@ -236,9 +238,28 @@ inline double relaxed_z(double score, double yil, double yjk) {
   return score > 0.0 ? std::min(yil, yjk) : std::max(0.0, yil + yjk - 1.0);
 }
 
+inline std::vector<int> reverse_edges(const std::vector<Edge>& edges) {
+  std::map<std::pair<int, int>, int> index;
+  for (std::size_t e = 0; e < edges.size(); ++e)
+    index.emplace(std::make_pair(edges[e].i, edges[e].j), static_cast<int>(e));
+  std::vector<int> rev(edges.size(), -1);
+  for (std::size_t e = 0; e < edges.size(); ++e) {
+    auto it = index.find({edges[e].j, edges[e].i});
+    if (it != index.end()) rev[e] = it->second;
+  }
+  return rev;
+}
+
+inline double merged_pair_score(const Energy& energy, const std::vector<int>& reverse, int e, int l,
+                                int k) {
+  const int r = reverse[static_cast<std::size_t>(e)];
+  return energy.pair(e, l, k) + (r >= 0 ? energy.pair(r, k, l) : 0.0);
+}
+
 inline double relaxed_value(const Energy& energy, const Eigen::MatrixXd& y) {
   double value = (y.array() * energy.unary.array()).sum();
   const int K = energy.num_labels;
+  const std::vector<int> rev = reverse_edges(energy.edges);
   for (int e = 0; e < energy.num_edges(); ++e) {
     const int i = energy.edges[static_cast<std::size_t>(e)].i;
     const int j = energy.edges[static_cast<std::size_t>(e)].j;
@@ -246,7 +267,8 @@ inline double relaxed_value(const Energy& energy, const Eigen::MatrixXd& y) {
       if (y(i, l) == 0.0) continue;
       for (int k = 0; k < K; ++k) {
         const double p = energy.pair(e, l, k);
-        if (p != 0.0) value += relaxed_z(p, y(i, l), y(j, k)) * p;
+        if (p != 0.0)
+          value += relaxed_z(merged_pair_score(energy, rev, e, l, k), y(i, l), y(j, k)) * p;
       }
     }
   }
@@ -284,7 +306,8 @@ inline Eigen::VectorXd joint_feature(const Model& model, const PreparedScene& sc
         const auto [l, k] = group.pairs[static_cast<std::size_t>(p)];
         const double a = y(i, l), b = y(j, k);
         if (a == 0.0 || b == 0.0) continue;
-        z(e, p) = integral ? a * b : relaxed_z(energy->pair(e, l, k), a, b);
+        z(e, p) =
+            integral ? a * b : relaxed_z(merged_pair_score(*energy, scene.reverse, e, l, k), a, b);
       }
     }
     Eigen::Map<Eigen::MatrixXd> pg(psi.data() + model.group_offset(static_cast<int>(g)),
