@@ -29,6 +29,8 @@ struct CommonOptions {
   bool given_binning = false;
   bool attributes = false;
   bool progress = false;
+  bool round_oracle = false;
+  bool one_label_node_only = false;
 };
 
 void add_common(CLI::App* cmd, CommonOptions& o) {
@@ -47,6 +49,10 @@ void add_common(CLI::App* cmd, CommonOptions& o) {
   cmd->add_flag("--attributes", o.attributes,
                 "multi-label training and prediction over the class attributes");
   cmd->add_flag("--progress", o.progress, "per-iteration progress on stderr");
+  cmd->add_flag("--round-oracle", o.round_oracle,
+                "training oracle: QPBO rounded to one label per node instead of the relaxation");
+  cmd->add_flag("--one-label-node-only", o.one_label_node_only,
+                "node_only training oracle with one label per node (multi-class SVM)");
 }
 
 ExperimentParams to_params(const CommonOptions& o) {
@@ -63,6 +69,8 @@ ExperimentParams to_params(const CommonOptions& o) {
   p.train.epsilon = o.epsilon;
   p.train.threads = std::max(1, o.threads);
   p.train.progress = o.progress;
+  p.train.round_oracle = o.round_oracle;
+  if (o.one_label_node_only) p.train.node_only_constraint = LabelConstraint::exactly_one;
   p.rebin_nodes = !o.given_binning;
   p.label_space = o.attributes ? LabelSpace::attributes : LabelSpace::classes;
   (void)cornell_feature_subset(p.features);

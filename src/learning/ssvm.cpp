@@ -208,7 +208,18 @@ TrainResult train_ssvm(Model& model, const std::vector<TrainingExample>& example
       const LabelConstraint c = params.node_only_constraint;
       oracle = [c](const Energy& e) { return solve_without_edges(e, c); };
     } else {
-      oracle = [](const Energy& e) { return solve_qpbo(e); };
+      if (params.round_oracle) {
+        oracle = [](const Energy& e) {
+          Labeling lab = solve_qpbo(e);
+          lab.label = round_to_one_label(lab, e);
+          lab.y.setZero();
+          for (int i = 0; i < e.num_nodes; ++i)
+            if (lab.label[static_cast<std::size_t>(i)] >= 0) lab.y(i, lab.label[static_cast<std::size_t>(i)]) = 1.0;
+          return lab;
+        };
+      } else {
+        oracle = [](const Energy& e) { return solve_qpbo(e); };
+      }
     }
   }
   model.w = Eigen::VectorXd::Zero(model.num_weights());

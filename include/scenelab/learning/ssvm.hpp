@@ -41,6 +41,9 @@ struct TrainParams {
   /// per-node maximisation when it has none (the relaxation then is integral anyway).
   SeparationOracle oracle;
   LabelConstraint node_only_constraint = LabelConstraint::any;  ///< for the edge-free fast path
+  /// Default oracle with edges: false = the QPBO relaxation (the paper, half-integral y);
+  /// true = QPBO rounded to one label per node (integral, not the exact argmax).
+  bool round_oracle = false;
   int drop_inactive_after = 50;  ///< remove constraints with alpha = 0 for this many iterations
   bool progress = false;         ///< one line per iteration on stderr
 };
