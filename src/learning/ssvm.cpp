@@ -155,8 +155,18 @@ struct OracleOutput {
   double b = 0.0;     // mean loss
 };
 
+// Per example, the labelings the oracle returned recently (Joachims, Finley & Yu 2009, 1-slack
+// with caching): a constraint built from the best cached labelings under the current w often
+// is violated enough to add without calling the oracle.
+struct LabelingCache {
+  std::vector<std::vector<Eigen::MatrixXd>> entries;
+  int capacity = 0;
+};
+
+// use_cache: pick each example's best cached labeling instead of calling the oracle.
 OracleOutput run_oracle(const Model& model, const std::vector<TrainingExample>& examples,
-                        const SeparationOracle& oracle, int threads) {
+                        const SeparationOracle& oracle, int threads, LabelingCache& cache,
+                        bool use_cache) {
   const int n = static_cast<int>(examples.size());
   threads = std::max(1, std::min(threads, n));
   std::vector<OracleOutput> part(static_cast<std::size_t>(threads));
@@ -168,11 +178,29 @@ OracleOutput run_oracle(const Model& model, const std::vector<TrainingExample>& 
       for (int e = t; e < n; e += threads) {
         const TrainingExample& ex = examples[static_cast<std::size_t>(e)];
         const Energy energy = loss_augmented_energy(model, ex);
-        const Labeling lab = oracle(energy);
-        if (lab.y.rows() != ex.y.rows() || lab.y.cols() != ex.y.cols())
-          throw SolverError("oracle returned a labeling of the wrong size");
-        add_psi_difference(model, ex.scene, ex.y, lab.y, energy, 1.0 / n, o.a);
-        o.b += hamming_loss(ex.y, lab.y, ex.node_weight) / n;
+        auto& entries = cache.entries[static_cast<std::size_t>(e)];
+        Eigen::MatrixXd ybar;
+        if (use_cache && !entries.empty()) {
+          double best = -1e300;
+          for (const auto& c : entries) {
+            const double v = relaxed_value(energy, c);
+            if (v > best) {
+              best = v;
+              ybar = c;
+            }
+          }
+        } else {
+          const Labeling lab = oracle(energy);
+          if (lab.y.rows() != ex.y.rows() || lab.y.cols() != ex.y.cols())
+            throw SolverError("oracle returned a labeling of the wrong size");
+          ybar = lab.y;
+          if (cache.capacity > 0) {
+            if (static_cast<int>(entries.size()) >= cache.capacity) entries.erase(entries.begin());
+            entries.push_back(ybar);
+          }
+        }
+        add_psi_difference(model, ex.scene, ex.y, ybar, energy, 1.0 / n, o.a);
+        o.b += hamming_loss(ex.y, ybar, ex.node_weight) / n;
       }
     } catch (...) {
       errors[static_cast<std::size_t>(t)] = std::current_exception();
@@ -218,7 +246,10 @@ TrainResult train_ssvm(Model& model, const std::vector<TrainingExample>& example
           return lab;
         };
       } else {
-        oracle = [](const Energy& e) { return solve_qpbo(e); };
+        oracle = [](const Energy& e) {
+          thread_local QpboSolver solver;  // keeps its flow-graph buffers between calls
+          return solver.solve(e);
+        };
       }
     }
   }
@@ -230,17 +261,31 @@ TrainResult train_ssvm(Model& model, const std::vector<TrainingExample>& example
   Eigen::MatrixXd G(0, 0);
   Eigen::VectorXd alpha;
   double dual = 0.0;
+  LabelingCache cache;
+  cache.capacity = params.cache_size;
+  cache.entries.resize(examples.size());
   for (int it = 1; it <= params.max_iterations; ++it) {
-    OracleOutput cut = run_oracle(model, examples, oracle, params.threads);
     const double wnorm2 = model.w.squaredNorm();
     double xi = 0.0;
     for (std::size_t c = 0; c < A.size(); ++c) xi = std::max(xi, B[c] - model.w.dot(A[c]));
+    OracleOutput cut;
+    bool from_cache = false;
+    if (params.cache_size > 0 && it > 1) {
+      cut = run_oracle(model, examples, oracle, params.threads, cache, true);
+      from_cache = cut.b - model.w.dot(cut.a) > xi + params.epsilon;
+    }
+    if (!from_cache) cut = run_oracle(model, examples, oracle, params.threads, cache, false);
     const double new_violation = cut.b - model.w.dot(cut.a);
     result.training_loss = cut.b;
     IterationRecord rec;
     rec.iteration = it;
     rec.dual_objective = dual;
-    rec.primal_objective = 0.5 * wnorm2 + params.C * std::max(0.0, new_violation);
+    // With a cached constraint the true most violated one is not known: carry the last bound.
+    rec.primal_objective =
+        from_cache && !result.history.empty()
+            ? result.history.back().primal_objective
+            : 0.5 * wnorm2 + params.C * std::max(0.0, new_violation);
+    rec.from_cache = from_cache;
     rec.violation = new_violation - xi;
     rec.working_set = static_cast<int>(A.size());
     if (new_violation <= xi + params.epsilon) {
@@ -312,8 +357,9 @@ TrainResult train_ssvm(Model& model, const std::vector<TrainingExample>& example
     rec.seconds = elapsed();
     result.history.push_back(rec);
     if (params.progress)
-      std::fprintf(stderr, "ssvm iter %d objective %.6g primal %.6g violation %.3g ws %d %.1fs\n",
-                   it, dual, rec.primal_objective, rec.violation, rec.working_set, rec.seconds);
+      std::fprintf(stderr, "ssvm iter %d objective %.6g primal %.6g violation %.3g ws %d %.1fs%s\n",
+                   it, dual, rec.primal_objective, rec.violation, rec.working_set, rec.seconds,
+                   from_cache ? " (cached)" : "");
   }
   result.w = model.w;
   result.seconds = elapsed();

@@ -44,6 +44,9 @@ struct TrainParams {
   /// Default oracle with edges: false = the QPBO relaxation (the paper, half-integral y);
   /// true = QPBO rounded to one label per node (integral, not the exact argmax).
   bool round_oracle = false;
+  /// Labelings kept per example for cached constraints (0: off). Off by default: on the Cornell
+  /// home data, cached constraints barely above epsilon slowed the bound's growth.
+  int cache_size = 0;
   int drop_inactive_after = 50;  ///< remove constraints with alpha = 0 for this many iterations
   bool progress = false;         ///< one line per iteration on stderr
 };
@@ -55,6 +58,7 @@ struct IterationRecord {
   double violation = 0.0;         ///< b - w.a of the new constraint minus the working-set xi
   int working_set = 0;
   double seconds = 0.0;
+  bool from_cache = false;  ///< the constraint came from the labeling cache, not the oracle
 };
 
 struct TrainResult {

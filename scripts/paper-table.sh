@@ -1,0 +1,87 @@
+#!/usr/bin/env bash
+# Regenerates the paper's table on the real Cornell data (docs/results.md, section "Learning: the
+# paper's table on the real Cornell data"): runs `scenelab evaluate --json` for every row, keeps
+# the JSON under build/paper-table/, and writes the markdown next to the paper's numbers.
+# Usage: bash scripts/paper-table.sh [--quick]   (after bash scripts/build.sh)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+cli=${SCENELAB_CLI:-build/bin/scenelab}
+out=build/paper-table
+mkdir -p "$out"
+data=../shared/data/cornell
+# Edge models: fixed C and an iteration cap (C selection by inner CV costs 3x3 extra trainings
+# per fold, too slow on the shared 2-core machine for the context models); node-only rows
+# choose C by 3-fold CV inside each training fold.
+edge_args=${EDGE_ARGS:-"--C 10 --epsilon 0.01 --max-iterations 200 --inference qpbo"}
+node_args=${NODE_ARGS:-"--C-grid 1 10 100 --epsilon 0.01 --max-iterations 1000 --inference mip"}
+
+run() {  # name, args...
+  local name=$1
+  shift
+  if [[ -s "$out/$name.json" && -z "${FORCE:-}" ]]; then return; fi
+  echo "== $name: $cli evaluate $*" >&2
+  "$cli" evaluate "$@" --json > "$out/$name.json.tmp"
+  mv "$out/$name.json.tmp" "$out/$name.json"
+}
+
+for kind in office home; do
+  run "$kind-max_class" "$data/$kind" --variant max_class --folds 4
+  for f in image shape all; do
+    # shellcheck disable=SC2086
+    run "$kind-node_only-$f" "$data/$kind" --variant node_only --features "$f" --folds 4 $node_args
+  done
+done
+for v in assoc nonassoc parsimon; do
+  # shellcheck disable=SC2086
+  run "home-$v" "$data/home" --variant "$v" --folds 4 $edge_args
+done
+
+python3 - "$out" docs/results.md "$edge_args" "$node_args" <<'PY'
+import json, os, sys
+out, results, edge_args, node_args = sys.argv[1:5]
+paper = {  # features, model: office micro, macroP, macroR, home micro, macroP, macroR
+    "max_class": ("none", [26.33, 26.33, 5.88, 29.38, 29.38, 5.88]),
+    "node_only-image": ("image", [46.67, 35.73, 31.67, 38.00, 15.03, 14.50]),
+    "node_only-shape": ("shape", [75.36, 64.56, 60.88, 56.25, 35.90, 36.52]),
+    "node_only-all": ("image+shape", [77.97, 69.44, 66.23, 56.50, 37.18, 34.73]),
+    "assoc": ("image+shape+context", [75.94, 63.89, 61.79, 62.50, 44.65, 38.34]),
+    "nonassoc": ("image+shape+context", [81.45, 76.79, 70.07, 72.38, 57.82, 53.62]),
+    "parsimon": ("image+shape+context", [84.06, 80.52, 72.64, 73.38, 56.81, 54.80]),
+}
+def load(name):
+    p = os.path.join(out, name + ".json")
+    return json.load(open(p)) if os.path.exists(p) else None
+def fmt(j, key):
+    return "%.2f" % j[key] if j else "-"
+lines = ["| features | model | office micro | office macroP | office macroR | home micro | home macroP | home macroR | home train s | home inference |",
+         "|---|---|---|---|---|---|---|---|---|---|"]
+for row, (feats, nums) in paper.items():
+    o, h = load("office-" + row), load("home-" + row)
+    model = row.split("-")[0]
+    ours = [fmt(o, k) for k in ("micro_precision", "macro_precision", "macro_recall")] + \
+           [fmt(h, k) for k in ("micro_precision", "macro_precision", "macro_recall")]
+    inf = "-"
+    if h and model != "max_class":
+        inf = "%s, median %.1f ms, max %.1f ms, QPBO-rounded micro %.2f" % (
+            h["inference"]["method"], h["inference"]["median_ms"], h["inference"]["max_ms"],
+            h["qpbo_rounded"]["micro_precision"])
+    lines.append("| %s | %s (ours) | %s | %s | %s |" % (feats, model, " | ".join(ours),
+                 "%.0f" % h["train_seconds"] if h else "-", inf))
+    lines.append("| %s | %s (paper) | %s | | |" % (feats, model, " | ".join("%.2f" % v for v in nums)))
+section = ["## Learning: the paper's table on the real Cornell data", "",
+           "Regenerate: `bash scripts/paper-table.sh` (JSON per row in build/paper-table/). 4 folds:",
+           "home = the published folds, office = 4 contiguous groups of 6 scenes. Percent, averaged",
+           "over folds (paper's definitions, docs/learning.md). Node binning fitted on each fold's",
+           "training scenes. Node-only rows: `%s` (C by 3-fold CV inside" % node_args,
+           "each training fold; one label per node by the per-node argmax, which is the MIP optimum",
+           "without edges). Context rows: `%s`." % edge_args, ""] + lines + [""]
+text = open(results).read()
+start = text.index("## Learning: the paper's table on the real Cornell data")
+end = text.find("\n## ", start + 1)
+tail = text[end + 1:] if end >= 0 else ""
+new = text[:start] + "\n".join(section) + ("\n" + tail if tail else "")
+tmp = results + ".tmp"
+open(tmp, "w").write(new)
+os.replace(tmp, results)
+print("\n".join(lines))
+PY
