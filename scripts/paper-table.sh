@@ -9,11 +9,11 @@ cli=${SCENELAB_CLI:-build/bin/scenelab}
 out=build/paper-table
 mkdir -p "$out"
 data=../shared/data/cornell
-# Edge models: fixed C and an iteration cap (C selection by inner CV costs 3x3 extra trainings
-# per fold, too slow on the shared 2-core machine for the context models); node-only rows
-# choose C by 3-fold CV inside each training fold.
-edge_args=${EDGE_ARGS:-"--C 10 --epsilon 0.01 --max-iterations 200 --inference qpbo"}
-node_args=${NODE_ARGS:-"--C-grid 1 10 100 --epsilon 0.01 --max-iterations 1000 --inference mip"}
+# Context models: a fixed C (not tuned on any data) and an iteration cap: C selection by inner CV
+# costs 3 x |grid| extra trainings per fold, too slow for them on the shared 2-core machine.
+# Node-only rows choose C by 3-fold CV inside each training fold.
+edge_args=${EDGE_ARGS:-"--C 1 --epsilon 0.01 --max-iterations 120 --inference qpbo"}
+node_args=${NODE_ARGS:-"--C-grid 3 30 --epsilon 0.01 --max-iterations 300 --inference mip"}
 
 run() {  # name, args...
   local name=$1
@@ -24,16 +24,23 @@ run() {  # name, args...
   mv "$out/$name.json.tmp" "$out/$name.json"
 }
 
-for kind in office home; do
-  run "$kind-max_class" "$data/$kind" --variant max_class --folds 4
-  for f in image shape all; do
-    # shellcheck disable=SC2086
-    run "$kind-node_only-$f" "$data/$kind" --variant node_only --features "$f" --folds 4 $node_args
-  done
-done
-for v in assoc nonassoc parsimon; do
+# Headline rows first (the whole run takes about 45 minutes on the shared 2-core machine).
+# shellcheck disable=SC2086
+run home-max_class "$data/home" --variant max_class --folds 4
+# shellcheck disable=SC2086
+run home-node_only-all "$data/home" --variant node_only --features all --folds 4 $node_args
+for v in parsimon nonassoc assoc; do
   # shellcheck disable=SC2086
   run "home-$v" "$data/home" --variant "$v" --folds 4 $edge_args
+done
+for f in image shape; do
+  # shellcheck disable=SC2086
+  run "home-node_only-$f" "$data/home" --variant node_only --features "$f" --folds 4 $node_args
+done
+run office-max_class "$data/office" --variant max_class --folds 4
+for f in all image shape; do
+  # shellcheck disable=SC2086
+  run "office-node_only-$f" "$data/office" --variant node_only --features "$f" --folds 4 $node_args
 done
 
 python3 - "$out" docs/results.md "$edge_args" "$node_args" <<'PY'

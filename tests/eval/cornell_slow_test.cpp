@@ -1,0 +1,88 @@
+// Tests on the real Cornell data (../shared/data/cornell): the `evaluate` command's JSON, the
+// max_class baseline against the paper's figure, and one home fold trained with context under a
+// small iteration cap (Slow suites: they run in the release pass of CI only).
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "scenelab/eval/experiment.hpp"
+#include "scenelab/io/cornell.hpp"
+
+namespace scenelab {
+namespace {
+
+const std::string kHome = "../shared/data/cornell/home";
+const std::string kOffice = "../shared/data/cornell/office";
+
+std::string run(const std::string& args, int* status) {
+  const std::string cmd = std::string(SCENELAB_CLI) + " " + args + " 2>/dev/null";
+  std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(cmd.c_str(), "r"), pclose);
+  std::string out;
+  std::array<char, 4096> buf{};
+  while (pipe && fgets(buf.data(), buf.size(), pipe.get())) out += buf.data();
+  *status = pclose(pipe.release());
+  return out;
+}
+
+TEST(CornellEvaluateCli, MaxClassJsonOnOffice) {
+  int status = 0;
+  const std::string out = run("evaluate " + kOffice + " --variant max_class --json", &status);
+  ASSERT_EQ(status, 0) << out;
+  const auto j = nlohmann::json::parse(out);
+  for (const char* key : {"micro_precision", "micro_recall", "macro_precision", "macro_recall",
+                          "per_class", "confusion", "train_seconds", "inference"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_EQ(j["per_class"].size(), 17u);
+  EXPECT_EQ(j["confusion"].size(), 17u);
+  // One class predicted everywhere: macro precision = micro precision.
+  EXPECT_NEAR(j["macro_precision"].get<double>(), j["micro_precision"].get<double>(), 0.011);
+  EXPECT_GT(j["micro_precision"].get<double>(), 15.0);
+  EXPECT_LT(j["micro_precision"].get<double>(), 40.0);
+}
+
+TEST(CornellEvaluateCli, RejectsBadArguments) {
+  int status = 0;
+  run("evaluate " + kOffice + " --variant crf", &status);
+  EXPECT_NE(status, 0);
+  run("evaluate /nonexistent/folder --variant node_only", &status);
+  EXPECT_NE(status, 0);
+  run("evaluate " + kOffice + " --variant node_only --features colour", &status);
+  EXPECT_NE(status, 0);
+}
+
+TEST(CornellHome, MaxClassMatchesThePaper) {
+  const SegmentDataset ds = read_cornell(kHome);
+  ExperimentParams p;
+  p.variant = "max_class";
+  const ExperimentReport r = run_experiment(ds, p);
+  // Paper: 29.38 micro on home (fold-averaged); our fold average of the same rule.
+  EXPECT_NEAR(r.metrics.micro_precision, 29.38, 0.5);
+}
+
+TEST(SlowCornellHome, OneFoldNodeOnlyAndParsimon) {
+  const SegmentDataset ds = read_cornell(kHome);
+  ExperimentParams p;
+  p.variant = "node_only";
+  p.C = 10.0;
+  p.max_folds = 1;
+  p.inference = "qpbo";
+  p.train.epsilon = 0.01;
+  const ExperimentReport node = run_experiment(ds, p);
+  ASSERT_EQ(node.folds.size(), 1u);
+  EXPECT_GT(node.metrics.micro_precision, 38.0);  // max_class on fold 1: 29.1
+  p.variant = "parsimon";
+  p.train.max_iterations = 12;
+  const ExperimentReport ctx = run_experiment(ds, p);
+  ASSERT_EQ(ctx.folds.size(), 1u);
+  EXPECT_EQ(ctx.folds[0].iterations, 12);
+  EXPECT_GT(ctx.metrics.micro_precision, 29.1);
+  EXPECT_EQ(ctx.folds[0].inference_ms.size(), ds.folds[0].test.size());
+}
+
+}  // namespace
+}  // namespace scenelab
