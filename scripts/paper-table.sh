@@ -12,7 +12,7 @@ data=../shared/data/cornell
 # Context models: a fixed C (not tuned on any data) and an iteration cap: C selection by inner CV
 # costs 3 x |grid| extra trainings per fold, too slow for them on the shared 2-core machine.
 # Node-only rows choose C by 3-fold CV inside each training fold.
-edge_args=${EDGE_ARGS:-"--C 1 --epsilon 0.01 --max-iterations 120 --inference qpbo"}
+edge_args=${EDGE_ARGS:-"--C 1 --init-node-only --epsilon 0.01 --max-iterations 60 --inference qpbo"}
 node_args=${NODE_ARGS:-"--C-grid 3 30 --epsilon 0.01 --max-iterations 300 --inference mip"}
 
 run() {  # name, args...

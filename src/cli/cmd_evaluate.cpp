@@ -31,6 +31,8 @@ struct CommonOptions {
   bool progress = false;
   bool round_oracle = false;
   bool one_label_node_only = false;
+  bool init_node_only = false;
+  double node_C = 0.0;
 };
 
 void add_common(CLI::App* cmd, CommonOptions& o) {
@@ -51,6 +53,9 @@ void add_common(CLI::App* cmd, CommonOptions& o) {
   cmd->add_flag("--progress", o.progress, "per-iteration progress on stderr");
   cmd->add_flag("--round-oracle", o.round_oracle,
                 "training oracle: QPBO rounded to one label per node instead of the relaxation");
+  cmd->add_flag("--init-node-only", o.init_node_only,
+                "context models: start from (and regularise towards) a node-only solution");
+  cmd->add_option("--node-C", o.node_C, "C of that node-only model (default: inner CV)");
   cmd->add_flag("--one-label-node-only", o.one_label_node_only,
                 "node_only training oracle with one label per node (multi-class SVM)");
 }
@@ -70,6 +75,8 @@ ExperimentParams to_params(const CommonOptions& o) {
   p.train.threads = std::max(1, o.threads);
   p.train.progress = o.progress;
   p.train.round_oracle = o.round_oracle;
+  p.init_from_node_only = o.init_node_only;
+  p.node_only_C = o.node_C;
   if (o.one_label_node_only) p.train.node_only_constraint = LabelConstraint::exactly_one;
   p.rebin_nodes = !o.given_binning;
   p.label_space = o.attributes ? LabelSpace::attributes : LabelSpace::classes;

@@ -133,6 +133,20 @@ Model train_on(const SegmentDataset& dataset, const std::vector<int>& train,
   const auto examples = make_examples(model, ptrs, params.train.loss);
   TrainParams tp = params.train;
   tp.C = C;
+  if (params.init_from_node_only && !model.groups.empty()) {
+    ExperimentParams np = params;
+    np.variant = "node_only";
+    np.init_from_node_only = false;
+    const double nc =
+        params.node_only_C > 0.0 ? params.node_only_C : select_C(dataset, train, np, nullptr);
+    const Model node = train_on(dataset, train, np, nc);
+    if (node.num_node_inputs() != model.num_node_inputs())
+      throw InvalidArgument("node-only and context models differ in their node inputs");
+    tp.prior = Eigen::VectorXd::Zero(model.num_weights());
+    tp.prior.head(node.w.size()) = node.w;
+    if (params.train.progress)
+      std::fprintf(stderr, "context model starts from node_only at C %.4g\n", nc);
+  }
   TrainResult r = train_ssvm(model, examples, tp);
   if (record) *record = std::move(r);
   return model;
@@ -174,6 +188,8 @@ std::vector<int> predict_labels(const Model& model, const SegmentScene& scene,
       } else if (method == "exact") {
 #ifdef SCENELAB_HAVE_EXACT
         ExactParams ep;
+        ep.constraint = LabelConstraint::exactly_one;
+        ep.time_limit_seconds = mip_time_limit;
         lab = solve_exact(energy, ep);
 #else
         throw SolverError("the exact solver is not available in this build");

@@ -242,7 +242,8 @@ TrainResult train_ssvm(Model& model, const std::vector<TrainingExample>& example
           lab.label = round_to_one_label(lab, e);
           lab.y.setZero();
           for (int i = 0; i < e.num_nodes; ++i)
-            if (lab.label[static_cast<std::size_t>(i)] >= 0) lab.y(i, lab.label[static_cast<std::size_t>(i)]) = 1.0;
+            if (lab.label[static_cast<std::size_t>(i)] >= 0)
+              lab.y(i, lab.label[static_cast<std::size_t>(i)]) = 1.0;
           return lab;
         };
       } else {
@@ -253,7 +254,14 @@ TrainResult train_ssvm(Model& model, const std::vector<TrainingExample>& example
       }
     }
   }
-  model.w = Eigen::VectorXd::Zero(model.num_weights());
+  Eigen::VectorXd w0 = Eigen::VectorXd::Zero(model.num_weights());
+  if (params.prior.size() > 0) {
+    if (params.prior.size() != model.num_weights())
+      throw InvalidArgument("prior has " + std::to_string(params.prior.size()) +
+                            " weights, the model " + std::to_string(model.num_weights()));
+    w0 = params.prior;
+  }
+  model.w = w0;
   TrainResult result;
   std::vector<Eigen::VectorXd> A;  // working set constraints a_c
   std::vector<double> B;
@@ -265,7 +273,7 @@ TrainResult train_ssvm(Model& model, const std::vector<TrainingExample>& example
   cache.capacity = params.cache_size;
   cache.entries.resize(examples.size());
   for (int it = 1; it <= params.max_iterations; ++it) {
-    const double wnorm2 = model.w.squaredNorm();
+    const double wnorm2 = (model.w - w0).squaredNorm();
     double xi = 0.0;
     for (std::size_t c = 0; c < A.size(); ++c) xi = std::max(xi, B[c] - model.w.dot(A[c]));
     OracleOutput cut;
@@ -281,10 +289,9 @@ TrainResult train_ssvm(Model& model, const std::vector<TrainingExample>& example
     rec.iteration = it;
     rec.dual_objective = dual;
     // With a cached constraint the true most violated one is not known: carry the last bound.
-    rec.primal_objective =
-        from_cache && !result.history.empty()
-            ? result.history.back().primal_objective
-            : 0.5 * wnorm2 + params.C * std::max(0.0, new_violation);
+    rec.primal_objective = from_cache && !result.history.empty()
+                               ? result.history.back().primal_objective
+                               : 0.5 * wnorm2 + params.C * std::max(0.0, new_violation);
     rec.from_cache = from_cache;
     rec.violation = new_violation - xi;
     rec.working_set = static_cast<int>(A.size());
@@ -310,8 +317,10 @@ TrainResult train_ssvm(Model& model, const std::vector<TrainingExample>& example
     A.push_back(std::move(cut.a));
     B.push_back(cut.b);
     idle.push_back(0);
-    Eigen::VectorXd b =
-        Eigen::Map<const Eigen::VectorXd>(B.data(), static_cast<Eigen::Index>(B.size()));
+    // With a prior, the QP is over v = w - w0: v . a_c >= (b_c - w0 . a_c) - xi.
+    Eigen::VectorXd b(static_cast<Eigen::Index>(B.size()));
+    for (std::size_t c = 0; c < B.size(); ++c)
+      b[static_cast<Eigen::Index>(c)] = B[c] - (params.prior.size() ? w0.dot(A[c]) : 0.0);
     Eigen::VectorXd warm = Eigen::VectorXd::Zero(m + 1);
     if (alpha.size() == m) warm.head(m) = alpha;
     DualQpParams qp;
@@ -321,7 +330,7 @@ TrainResult train_ssvm(Model& model, const std::vector<TrainingExample>& example
     const DualQpResult sol = solve_dual_qp(G, b, qp, warm);
     alpha = sol.alpha;
     dual = sol.objective;
-    model.w.setZero();
+    model.w = w0;
     for (std::size_t c = 0; c < A.size(); ++c)
       if (alpha[static_cast<Eigen::Index>(c)] > 0.0)
         model.w += alpha[static_cast<Eigen::Index>(c)] * A[c];

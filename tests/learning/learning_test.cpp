@@ -166,6 +166,19 @@ TEST(Ssvm, BoundIsMonotoneAndEdgesTrainWithBruteForceOracle) {
   }
 }
 
+TEST(Ssvm, PriorIsTheStartAndTheCentreOfTheRegulariser) {
+  const auto ds = testing::synthetic_dataset({});
+  Model m = model_for(ds, Variant::node_only);
+  const auto examples = make_examples(m, pointers(ds), LossKind::micro);
+  TrainParams tp;
+  tp.C = 1e-6;  // so small that w cannot move far from the prior
+  tp.prior = Eigen::VectorXd::Constant(m.num_weights(), 0.25);
+  const TrainResult r = train_ssvm(m, examples, tp);
+  EXPECT_LE((r.w - tp.prior).cwiseAbs().maxCoeff(), 1e-3);
+  tp.prior = Eigen::VectorXd::Zero(3);
+  EXPECT_THROW(train_ssvm(m, examples, tp), InvalidArgument);
+}
+
 TEST(Ssvm, RejectsBadParameters) {
   const auto ds = testing::synthetic_dataset({});
   Model m = model_for(ds, Variant::node_only);

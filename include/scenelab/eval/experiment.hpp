@@ -31,6 +31,12 @@ struct ExperimentParams {
   /// in raw edge features; each is 10 binned columns).
   int assoc_columns_per_feature = 10;
   double mip_time_limit_seconds = 60.0;
+  /// Context models: first train node_only (C = node_only_C, or chosen from C_grid by inner CV
+  /// on the same training scenes), then train the context model regularised towards that
+  /// solution (TrainParams::prior) and starting from it. Not the paper's objective: a named
+  /// option that lets the cutting plane spend its iterations on the edge weights.
+  bool init_from_node_only = false;
+  double node_only_C = 0.0;
   TrainParams train;
 };
 

@@ -49,6 +49,10 @@ struct TrainParams {
   int cache_size = 0;
   int drop_inactive_after = 50;  ///< remove constraints with alpha = 0 for this many iterations
   bool progress = false;         ///< one line per iteration on stderr
+  /// Optional prior w0 (num_weights, or empty): minimise 1/2 |w - w0|^2 + C xi instead of
+  /// 1/2 |w|^2 + C xi, and start from w0. Used to start context models from a node-only
+  /// solution (ExperimentParams::init_from_node_only); empty = the paper's objective.
+  Eigen::VectorXd prior;
 };
 
 struct IterationRecord {
