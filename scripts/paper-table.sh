@@ -81,7 +81,9 @@ section = ["## Learning: the paper's table on the real Cornell data", "",
            "over folds (paper's definitions, docs/learning.md). Node binning fitted on each fold's",
            "training scenes. Node-only rows: `%s` (C by 3-fold CV inside" % node_args,
            "each training fold; one label per node by the per-node argmax, which is the MIP optimum",
-           "without edges). Context rows: `%s`." % edge_args, ""] + lines + [""]
+           "without edges). Context rows: `%s`." % edge_args, ""] + lines + [
+           "", "Assessment against the targets, other runs (C = 10 without the node-only start,",
+           "attributes) and what limits the context rows: docs/learning.md, \"Results and targets\".", ""]
 text = open(results).read()
 start = text.index("## Learning: the paper's table on the real Cornell data")
 end = text.find("\n## ", start + 1)
