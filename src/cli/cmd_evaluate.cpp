@@ -1,0 +1,214 @@
+// `scenelab evaluate` (k-fold experiment, the paper's table rows) and `scenelab train` (one
+// model on every scene of a dataset, saved as a model file). DATASET is a Cornell folder
+// (../shared/data/cornell/home or office).
+#include <cmath>
+#include <iomanip>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "command.hpp"
+#include "scenelab/core/error.hpp"
+#include "scenelab/eval/experiment.hpp"
+#include "scenelab/io/cornell.hpp"
+#include "scenelab/model/model_file.hpp"
+
+namespace scenelab::cli {
+namespace {
+
+struct CommonOptions {
+  std::string dataset;
+  std::string variant = "parsimon";
+  std::string features = "all";
+  std::string loss = "micro";
+  double C = 0.0;
+  std::vector<double> C_grid;
+  int max_iterations = 300;
+  double epsilon = 1e-3;
+  int threads = 2;
+  bool given_binning = false;
+  bool attributes = false;
+  bool progress = false;
+  bool round_oracle = false;
+  bool one_label_node_only = false;
+  bool init_node_only = false;
+  double node_C = 0.0;
+};
+
+void add_common(CLI::App* cmd, CommonOptions& o) {
+  cmd->add_option("DATASET", o.dataset, "Cornell folder (e.g. ../shared/data/cornell/home)")
+      ->required();
+  cmd->add_option("--variant", o.variant, "node_only, assoc, nonassoc, parsimon (or max_class)");
+  cmd->add_option("--features", o.features, "node features: image, shape or all");
+  cmd->add_option("--loss", o.loss, "micro or macro (class-weighted) Hamming loss");
+  cmd->add_option("--C", o.C, "fixed C (default: chosen by cross-validation inside training)");
+  cmd->add_option("--C-grid", o.C_grid, "C values tried by the inner cross-validation");
+  cmd->add_option("--max-iterations", o.max_iterations, "cutting-plane iteration cap");
+  cmd->add_option("--epsilon", o.epsilon, "cutting-plane stopping tolerance");
+  cmd->add_option("--threads", o.threads, "separation-oracle threads");
+  cmd->add_flag("--given-binning", o.given_binning,
+                "use the dataset's binned node columns instead of binning per fold");
+  cmd->add_flag("--attributes", o.attributes,
+                "multi-label training and prediction over the class attributes");
+  cmd->add_flag("--progress", o.progress, "per-iteration progress on stderr");
+  cmd->add_flag("--round-oracle", o.round_oracle,
+                "training oracle: QPBO rounded to one label per node instead of the relaxation");
+  cmd->add_flag("--init-node-only", o.init_node_only,
+                "context models: start from (and regularise towards) a node-only solution");
+  cmd->add_option("--node-C", o.node_C, "C of that node-only model (default: inner CV)");
+  cmd->add_flag("--one-label-node-only", o.one_label_node_only,
+                "node_only training oracle with one label per node (multi-class SVM)");
+}
+
+ExperimentParams to_params(const CommonOptions& o) {
+  ExperimentParams p;
+  p.variant = o.variant;
+  p.features = o.features;
+  p.C = o.C;
+  if (!o.C_grid.empty()) p.C_grid = o.C_grid;
+  if (o.loss != "micro" && o.loss != "macro")
+    throw InvalidArgument("--loss must be micro or macro, got '" + o.loss + "'");
+  p.train.loss = o.loss == "micro" ? LossKind::micro : LossKind::macro;
+  if (o.max_iterations < 1) throw InvalidArgument("--max-iterations must be at least 1");
+  p.train.max_iterations = o.max_iterations;
+  p.train.epsilon = o.epsilon;
+  p.train.threads = std::max(1, o.threads);
+  p.train.progress = o.progress;
+  p.train.round_oracle = o.round_oracle;
+  p.init_from_node_only = o.init_node_only;
+  p.node_only_C = o.node_C;
+  if (o.one_label_node_only) p.train.node_only_constraint = LabelConstraint::exactly_one;
+  p.rebin_nodes = !o.given_binning;
+  p.label_space = o.attributes ? LabelSpace::attributes : LabelSpace::classes;
+  (void)cornell_feature_subset(p.features);
+  if (p.variant != "max_class") (void)parse_variant(p.variant);
+  return p;
+}
+
+nlohmann::json metrics_json(const Metrics& m) {
+  auto r2 = [](double v) { return std::round(v * 100.0) / 100.0; };
+  return {{"micro_precision", r2(m.micro_precision)},
+          {"micro_recall", r2(m.micro_recall)},
+          {"macro_precision", r2(m.macro_precision)},
+          {"macro_recall", r2(m.macro_recall)}};
+}
+
+void run_evaluate(const CommonOptions& o, int folds, int max_folds, const std::string& inference,
+                  double mip_limit, bool json) {
+  ExperimentParams p = to_params(o);
+  p.folds = folds;
+  p.max_folds = max_folds;
+  if (inference != "mip" && inference != "exact" && inference != "qpbo")
+    throw InvalidArgument("--inference must be qpbo, mip or exact, got '" + inference + "'");
+  p.inference = inference;
+  p.mip_time_limit_seconds = mip_limit;
+  const SegmentDataset dataset = read_cornell(o.dataset);
+  const ExperimentReport r = run_experiment(dataset, p);
+  const bool attr = p.label_space == LabelSpace::attributes;
+  const auto& names = attr ? dataset.label_set.attribute_names : dataset.label_set.names;
+  nlohmann::json out = metrics_json(r.metrics);
+  out["dataset"] = o.dataset;
+  out["variant"] = p.variant;
+  out["features"] = p.features;
+  out["label_space"] = attr ? "attributes" : "classes";
+  out["folds"] = static_cast<int>(r.folds.size());
+  out["train_seconds"] = std::round(r.train_seconds * 100.0) / 100.0;
+  out["qpbo_rounded"] = metrics_json(r.metrics_qpbo);
+  nlohmann::json per_class = nlohmann::json::array();
+  for (std::size_t k = 0; k < r.metrics.per_class.size(); ++k) {
+    const auto& c = r.metrics.per_class[k];
+    per_class.push_back({{"class", k < names.size() ? names[k] : std::to_string(k)},
+                         {"precision", std::round(c.precision * 100.0) / 100.0},
+                         {"recall", std::round(c.recall * 100.0) / 100.0},
+                         {"predicted", c.predicted},
+                         {"truth", c.truth},
+                         {"correct", c.correct}});
+  }
+  out["per_class"] = per_class;
+  nlohmann::json confusion = nlohmann::json::array();
+  for (Eigen::Index t = 0; t < r.metrics.confusion.rows(); ++t) {
+    nlohmann::json row = nlohmann::json::array();
+    for (Eigen::Index c = 0; c < r.metrics.confusion.cols(); ++c)
+      row.push_back(r.metrics.confusion(t, c));
+    confusion.push_back(row);
+  }
+  out["confusion"] = confusion;
+  out["inference"] = {{"method", p.variant == "max_class" ? "none" : inference},
+                      {"median_ms", r.median_ms},
+                      {"max_ms", r.max_ms},
+                      {"optimal", r.all_optimal}};
+  nlohmann::json fold_list = nlohmann::json::array();
+  for (const auto& f : r.folds) {
+    nlohmann::json cs = nlohmann::json::array();
+    for (const auto& [C, s] : f.c_scores) cs.push_back({C, s});
+    fold_list.push_back({{"fold", f.fold},
+                         {"C", f.C},
+                         {"inner_cv", cs},
+                         {"iterations", f.iterations},
+                         {"converged", f.converged},
+                         {"train_seconds", f.train_seconds},
+                         {"test_scenes", f.scenes},
+                         {"optimal_scenes", f.optimal},
+                         {"micro_precision", f.metrics.micro_precision},
+                         {"macro_precision", f.metrics.macro_precision},
+                         {"macro_recall", f.metrics.macro_recall},
+                         {"qpbo_micro_precision", f.metrics_qpbo.micro_precision}});
+  }
+  out["fold_details"] = fold_list;
+  if (json) {
+    std::cout << out.dump() << "\n";
+    return;
+  }
+  std::cout << std::fixed << std::setprecision(2) << p.variant << " (" << p.features << ") on "
+            << o.dataset << ", " << r.folds.size() << " folds\n"
+            << "  micro P/R " << r.metrics.micro_precision << " / " << r.metrics.micro_recall
+            << ", macro P " << r.metrics.macro_precision << ", macro R " << r.metrics.macro_recall
+            << "\n  QPBO-rounded: micro " << r.metrics_qpbo.micro_precision << ", macro P "
+            << r.metrics_qpbo.macro_precision << ", macro R " << r.metrics_qpbo.macro_recall
+            << "\n  training " << r.train_seconds << " s; inference median " << r.median_ms
+            << " ms, max " << r.max_ms << " ms\n";
+}
+
+const Registration kEvaluate{
+    "evaluate", [](CLI::App& app) {
+      auto* cmd = app.add_subcommand("evaluate", "k-fold experiment on a Cornell dataset folder");
+      auto o = std::make_shared<CommonOptions>();
+      auto folds = std::make_shared<int>(4);
+      auto max_folds = std::make_shared<int>(0);
+      auto inference = std::make_shared<std::string>("mip");
+      auto mip_limit = std::make_shared<double>(60.0);
+      auto json = std::make_shared<bool>(false);
+      add_common(cmd, *o);
+      cmd->add_option("--folds", *folds, "number of folds (the published ones when they match)");
+      cmd->add_option("--max-folds", *max_folds, "run only the first N folds");
+      cmd->add_option("--inference", *inference, "test-time inference: qpbo, mip or exact");
+      cmd->add_option("--mip-time-limit", *mip_limit, "seconds per scene for the MIP");
+      cmd->add_flag("--json", *json, "one JSON object on stdout");
+      cmd->callback([=] { run_evaluate(*o, *folds, *max_folds, *inference, *mip_limit, *json); });
+    }};
+
+const Registration kTrain{
+    "train", [](CLI::App& app) {
+      auto* cmd = app.add_subcommand("train", "train a model on every scene of a Cornell dataset");
+      auto o = std::make_shared<CommonOptions>();
+      auto out = std::make_shared<std::string>();
+      add_common(cmd, *o);
+      cmd->add_option("--out", *out, "model file to write")->required();
+      cmd->callback([=] {
+        ExperimentParams p = to_params(*o);
+        if (p.variant == "max_class") throw InvalidArgument("max_class is not a trainable model");
+        const SegmentDataset dataset = read_cornell(o->dataset);
+        std::vector<int> all(dataset.scenes.size());
+        for (std::size_t s = 0; s < all.size(); ++s) all[s] = static_cast<int>(s);
+        std::vector<std::pair<double, double>> scores;
+        const double C = p.C > 0.0 ? p.C : select_C(dataset, all, p, &scores);
+        TrainResult rec;
+        const Model model = train_on(dataset, all, p, C, &rec);
+        save_model(model, *out);
+        std::cerr << "trained " << p.variant << " at C " << C << " in " << rec.history.size()
+                  << " iterations, " << rec.seconds << " s; wrote " << *out << "\n";
+      });
+    }};
+
+}  // namespace
+}  // namespace scenelab::cli
