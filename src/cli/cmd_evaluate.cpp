@@ -33,6 +33,8 @@ struct CommonOptions {
   bool one_label_node_only = false;
   bool init_node_only = false;
   double node_C = 0.0;
+  std::string trainer = "ssvm";
+  int passes = 100;
 };
 
 void add_common(CLI::App* cmd, CommonOptions& o) {
@@ -55,6 +57,10 @@ void add_common(CLI::App* cmd, CommonOptions& o) {
                 "training oracle: QPBO rounded to one label per node instead of the relaxation");
   cmd->add_flag("--init-node-only", o.init_node_only,
                 "context models: start from (and regularise towards) a node-only solution");
+  cmd->add_option(
+      "--trainer", o.trainer,
+      "ssvm (1-slack cutting plane, the paper's) or bcfw (block-coordinate Frank-Wolfe)");
+  cmd->add_option("--passes", o.passes, "bcfw: passes over the training scenes");
   cmd->add_option("--node-C", o.node_C, "C of that node-only model (default: inner CV)");
   cmd->add_flag("--one-label-node-only", o.one_label_node_only,
                 "node_only training oracle with one label per node (multi-class SVM)");
@@ -71,6 +77,11 @@ ExperimentParams to_params(const CommonOptions& o) {
   p.train.loss = o.loss == "micro" ? LossKind::micro : LossKind::macro;
   if (o.max_iterations < 1) throw InvalidArgument("--max-iterations must be at least 1");
   p.train.max_iterations = o.max_iterations;
+  if (o.trainer != "ssvm" && o.trainer != "bcfw")
+    throw InvalidArgument("--trainer must be ssvm or bcfw, got '" + o.trainer + "'");
+  if (o.passes < 1) throw InvalidArgument("--passes must be at least 1");
+  p.trainer = o.trainer;
+  p.passes = o.passes;
   p.train.epsilon = o.epsilon;
   p.train.threads = std::max(1, o.threads);
   p.train.progress = o.progress;

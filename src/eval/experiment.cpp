@@ -12,6 +12,7 @@
 
 #include "scenelab/inference/mip.hpp"
 #include "scenelab/inference/qpbo.hpp"
+#include "scenelab/learning/bcfw.hpp"
 #if __has_include("scenelab/inference/exact.hpp")
 #include "scenelab/inference/exact.hpp"
 #define SCENELAB_HAVE_EXACT 1
@@ -147,7 +148,22 @@ Model train_on(const SegmentDataset& dataset, const std::vector<int>& train,
     if (params.train.progress)
       std::fprintf(stderr, "context model starts from node_only at C %.4g\n", nc);
   }
-  TrainResult r = train_ssvm(model, examples, tp);
+  TrainResult r;
+  if (params.trainer == "bcfw") {
+    BcfwParams bp;
+    bp.C = C;
+    bp.passes = params.passes;
+    bp.gap_tolerance = tp.epsilon;
+    bp.round_oracle = tp.round_oracle;
+    bp.node_only_constraint = tp.node_only_constraint;
+    bp.progress = tp.progress;
+    bp.prior = tp.prior;
+    r = train_bcfw(model, examples, bp);
+  } else if (params.trainer == "ssvm") {
+    r = train_ssvm(model, examples, tp);
+  } else {
+    throw InvalidArgument("unknown trainer '" + params.trainer + "' (expected ssvm or bcfw)");
+  }
   if (record) *record = std::move(r);
   return model;
 }

@@ -37,6 +37,10 @@ struct ExperimentParams {
   /// option that lets the cutting plane spend its iterations on the edge weights.
   bool init_from_node_only = false;
   double node_only_C = 0.0;
+  /// "ssvm": 1-slack cutting plane (train_ssvm, the paper's); "bcfw": block-coordinate
+  /// Frank-Wolfe on the same objective (train_bcfw), `passes` passes over the examples.
+  std::string trainer = "ssvm";
+  int passes = 100;
   TrainParams train;
 };
 
