@@ -7,6 +7,7 @@
 
 #include "scenelab/core/error.hpp"
 #include "scenelab/inference/brute_force.hpp"
+#include "scenelab/learning/bcfw.hpp"
 #include "scenelab/learning/dual_qp.hpp"
 #include "scenelab/learning/ssvm.hpp"
 #include "support/synthetic_scenes.hpp"
@@ -187,6 +188,45 @@ TEST(Ssvm, RejectsBadParameters) {
   tp.C = 0.0;
   EXPECT_THROW(train_ssvm(m, examples, tp), InvalidArgument);
   EXPECT_THROW(train_ssvm(m, {}, TrainParams{}), InvalidArgument);
+}
+
+TEST(Bcfw, SeparableProblemsReachZeroTrainingLossWithShrinkingGap) {
+  testing::SyntheticParams sp;
+  sp.nodes = 3;
+  sp.scenes = 4;
+  sp.noise = 0.05;
+  const auto ds = testing::synthetic_dataset(sp);
+  for (Variant v : {Variant::node_only, Variant::parsimon}) {
+    Model m = model_for(ds, v);
+    const auto examples = make_examples(m, pointers(ds), LossKind::micro);
+    BcfwParams bp;
+    bp.C = 100.0;
+    bp.passes = 400;
+    bp.gap_tolerance = 1e-4;
+    const TrainResult r = train_bcfw(m, examples, bp);
+    ASSERT_FALSE(r.history.empty());
+    for (const auto& rec : r.history) EXPECT_GE(rec.violation, -1e-9);  // a duality gap
+    EXPECT_LT(r.history.back().violation, r.history.front().violation);
+    for (const auto& ex : examples) {
+      const Labeling lab =
+          solve_brute_force(build_energy(m, ex.scene), LabelConstraint::exactly_one);
+      for (int i = 0; i < ex.y.rows(); ++i) EXPECT_EQ(ex.y(i, lab.label[i]), 1.0);
+    }
+  }
+}
+
+TEST(Bcfw, RejectsBadParametersAndKeepsThePriorAtTinyC) {
+  const auto ds = testing::synthetic_dataset({});
+  Model m = model_for(ds, Variant::node_only);
+  const auto examples = make_examples(m, pointers(ds), LossKind::micro);
+  BcfwParams bp;
+  bp.C = 0.0;
+  EXPECT_THROW(train_bcfw(m, examples, bp), InvalidArgument);
+  bp.C = 1e-6;
+  bp.passes = 5;
+  bp.prior = Eigen::VectorXd::Constant(m.num_weights(), 0.25);
+  const TrainResult r = train_bcfw(m, examples, bp);
+  EXPECT_LE((r.w - bp.prior).cwiseAbs().maxCoeff(), 1e-3);
 }
 
 }  // namespace
