@@ -42,6 +42,11 @@ for f in all image shape; do
   # shellcheck disable=SC2086
   run "office-node_only-$f" "$data/office" --variant node_only --features "$f" --folds 4 $node_args
 done
+attr_args=${ATTR_ARGS:-"--C 10 --epsilon 0.01 --max-iterations 300 --inference qpbo"}
+for kind in office home; do
+  # shellcheck disable=SC2086
+  run "$kind-attributes-node_only" "$data/$kind" --variant node_only --attributes $attr_args
+done
 
 python3 - "$out" docs/results.md "$edge_args" "$node_args" <<'PY'
 import json, os, sys
@@ -82,6 +87,15 @@ section = ["## Learning: the paper's table on the real Cornell data", "",
            "training scenes. Node-only rows: `%s` (C by 3-fold CV inside" % node_args,
            "each training fold; one label per node by the per-node argmax, which is the MIP optimum",
            "without edges). Context rows: `%s`." % edge_args, ""] + lines + [
+           "", "Attributes (multi-label over the class attributes, `--attributes %s`," % os.environ.get("ATTR_ARGS", "--C 10 --epsilon 0.01 --max-iterations 300 --inference qpbo"),
+           "node-only model, QPBO without the one-label constraint; precision/recall over attribute",
+           "indicators, fold-averaged; the paper's figures are for its full model):", "",
+           "| data | model | micro P | micro R | macro P | macro R | paper P | paper R |",
+           "|---|---|---|---|---|---|---|---|"] + [
+           "| %s | node_only (ours) | %s | %s | %s | %s | %s | %s |" % ((kind, ) + tuple(
+               fmt(load(kind + "-attributes-node_only"), k) for k in
+               ("micro_precision", "micro_recall", "macro_precision", "macro_recall")) + pp)
+           for kind, pp in (("office", ("87.92", "71.93")), ("home", ("83.12", "70.03")))] + [
            "", "Assessment against the targets, other runs (C = 10 without the node-only start,",
            "attributes) and what limits the context rows: docs/learning.md, \"Results and targets\".", ""]
 text = open(results).read()
