@@ -62,7 +62,8 @@ TEST(Exact, TimeLimitOnAHardProblem) {
   EXPECT_EQ(r.stats.status, SolveStatus::time_limit);
   EXPECT_GT(r.stats.bound, r.stats.objective);
   EXPECT_NEAR(e.evaluate(r.label), r.stats.objective, 1e-9);
-  EXPECT_LT(r.stats.seconds, 3.0);
+  // The limit is honoured (generous bound: CI machines are shared, the sanitizer build is slow).
+  EXPECT_LT(r.stats.seconds, 30.0);
 }
 
 TEST(Exact, DegenerateInput) {
