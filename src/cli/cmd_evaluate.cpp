@@ -35,6 +35,12 @@ struct CommonOptions {
   double node_C = 0.0;
   std::string trainer = "ssvm";
   int passes = 100;
+  int assoc_edge_columns = -1;
+  int cache_size = 8;
+  double edge_scale = 0.0;
+  std::string oracle = "qpbo";
+  double oracle_time_limit = 2.0;
+  int cache_passes = 5;
 };
 
 void add_common(CLI::App* cmd, CommonOptions& o) {
@@ -61,6 +67,19 @@ void add_common(CLI::App* cmd, CommonOptions& o) {
       "--trainer", o.trainer,
       "ssvm (1-slack cutting plane, the paper's) or bcfw (block-coordinate Frank-Wolfe)");
   cmd->add_option("--passes", o.passes, "bcfw: passes over the training scenes");
+  cmd->add_option("--edge-scale", o.edge_scale,
+                  "weight of edge terms relative to node terms (default: nodes / edges)");
+  cmd->add_option("--oracle", o.oracle,
+                  "bcfw loss-augmented inference: qpbo (the paper's relaxation), qpbo_rounded or "
+                  "exact (one label per node)");
+  cmd->add_option("--oracle-time-limit", o.oracle_time_limit,
+                  "bcfw: seconds per exact oracle call (the incumbent is used when hit)");
+  cmd->add_option("--cache-size", o.cache_size, "bcfw: cached oracle corners per scene (0: off)");
+  cmd->add_option("--cache-passes", o.cache_passes,
+                  "bcfw: passes over cached corners after each oracle pass (0: off)");
+  cmd->add_option("--assoc-edge-columns", o.assoc_edge_columns,
+                  "leading binned edge columns that are (object-)associative (default: the "
+                  "file's A times 10)");
   cmd->add_option("--node-C", o.node_C, "C of that node-only model (default: inner CV)");
   cmd->add_flag("--one-label-node-only", o.one_label_node_only,
                 "node_only training oracle with one label per node (multi-class SVM)");
@@ -82,10 +101,22 @@ ExperimentParams to_params(const CommonOptions& o) {
   if (o.passes < 1) throw InvalidArgument("--passes must be at least 1");
   p.trainer = o.trainer;
   p.passes = o.passes;
+  p.assoc_edge_columns = o.assoc_edge_columns;
+  if (o.cache_size < 0 || o.cache_passes < 0)
+    throw InvalidArgument("--cache-size and --cache-passes must be at least 0");
+  p.cache_size = o.cache_size;
+  if (o.oracle != "qpbo" && o.oracle != "qpbo_rounded" && o.oracle != "exact")
+    throw InvalidArgument("--oracle must be qpbo, qpbo_rounded or exact, got '" + o.oracle + "'");
+  p.exact_oracle = o.oracle == "exact";
+  if (!(o.oracle_time_limit > 0.0)) throw InvalidArgument("--oracle-time-limit must be positive");
+  p.oracle_time_limit = o.oracle_time_limit;
+  if (o.edge_scale < 0.0) throw InvalidArgument("--edge-scale must be positive");
+  p.edge_scale = o.edge_scale;
+  p.cache_passes = o.cache_passes;
   p.train.epsilon = o.epsilon;
   p.train.threads = std::max(1, o.threads);
   p.train.progress = o.progress;
-  p.train.round_oracle = o.round_oracle;
+  p.train.round_oracle = o.round_oracle || o.oracle == "qpbo_rounded";
   p.init_from_node_only = o.init_node_only;
   p.node_only_C = o.node_C;
   if (o.one_label_node_only) p.train.node_only_constraint = LabelConstraint::exactly_one;

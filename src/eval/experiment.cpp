@@ -3,10 +3,13 @@
 #include "scenelab/eval/experiment.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <exception>
 #include <map>
 #include <numeric>
+#include <thread>
 
 #include "scenelab/core/error.hpp"
 
@@ -113,14 +116,23 @@ Model make_fold_model(const SegmentDataset& dataset, const std::vector<int>& tra
     fs.node_binning = fit_binning(ptrs, dataset.bins_per_feature);
   }
   fs.num_edge_columns = static_cast<int>(first.edge_features.cols());
-  fs.num_assoc_edge_columns = std::min(
-      fs.num_edge_columns, dataset.num_assoc_edge_features * params.assoc_columns_per_feature);
+  fs.num_assoc_edge_columns =
+      params.assoc_edge_columns >= 0
+          ? params.assoc_edge_columns
+          : std::min(fs.num_edge_columns,
+                     dataset.num_assoc_edge_features * params.assoc_columns_per_feature);
+  if (fs.num_assoc_edge_columns > fs.num_edge_columns)
+    throw InvalidArgument("assoc_edge_columns " + std::to_string(fs.num_assoc_edge_columns) +
+                          " exceeds the " + std::to_string(fs.num_edge_columns) +
+                          " edge columns of the dataset");
   long nodes = 0, edges = 0;
   for (const auto& s : kept) {
     nodes += s.num_nodes();
     edges += s.num_edges();
   }
-  const double edge_scale = edges > 0 ? static_cast<double>(nodes) / edges : 1.0;
+  const double edge_scale = params.edge_scale > 0.0 ? params.edge_scale
+                            : edges > 0             ? static_cast<double>(nodes) / edges
+                                                    : 1.0;
   return make_model(variant, params.label_space, dataset.label_set, fs, true, edge_scale);
 }
 
@@ -153,6 +165,10 @@ Model train_on(const SegmentDataset& dataset, const std::vector<int>& train,
     BcfwParams bp;
     bp.C = C;
     bp.passes = params.passes;
+    bp.cache_size = params.cache_size;
+    bp.exact_oracle = params.exact_oracle;
+    bp.exact_time_limit = params.oracle_time_limit;
+    bp.cache_passes = params.cache_passes;
     bp.gap_tolerance = tp.epsilon;
     bp.round_oracle = tp.round_oracle;
     bp.node_only_constraint = tp.node_only_constraint;
@@ -266,19 +282,49 @@ double select_C(const SegmentDataset& dataset, const std::vector<int>& train,
   if (params.C_grid.size() == 1) return params.C_grid[0];
   const int k = std::min<int>(params.inner_folds, static_cast<int>(train.size()));
   if (k < 2) return params.C_grid[0];
-  double best_C = params.C_grid[0], best = -1.0;
-  for (double C : params.C_grid) {
-    double sum = 0.0;
-    for (int f = 0; f < k; ++f) {
-      std::vector<int> inner_train, inner_test;
-      const int n = static_cast<int>(train.size());
-      for (int t = 0; t < n; ++t)
-        (t >= f * n / k && t < (f + 1) * n / k ? inner_test : inner_train)
-            .push_back(train[static_cast<std::size_t>(t)]);
-      const Model model = train_on(dataset, inner_train, params, C);
-      // QPBO-rounded inference inside C selection (fast); the test folds use params.inference.
-      sum += accuracy(model, dataset, inner_test, params, "qpbo");
+  // Inner inference: the test-time solver's optimum (exact for mip and exact: both return the
+  // one-label MAP), or QPBO-rounded when the test folds use QPBO.
+  const std::string method = params.inference == "qpbo" ? "qpbo" : "exact";
+  const int G = static_cast<int>(params.C_grid.size());
+  const int jobs = G * k;
+  // The (C, inner fold) trainings are independent: run them on params.train.threads threads,
+  // each training single-threaded. Results are written by job index, so the choice does not
+  // depend on the thread schedule.
+  const int threads = std::max(1, std::min(params.train.threads, jobs));
+  ExperimentParams inner = params;
+  if (threads > 1) inner.train.threads = 1;
+  std::vector<double> acc(static_cast<std::size_t>(jobs), 0.0);
+  std::vector<std::exception_ptr> errors(static_cast<std::size_t>(threads));
+  std::atomic<int> next{0};
+  auto worker = [&](int t) {
+    try {
+      for (int job = next++; job < jobs; job = next++) {
+        const double C = params.C_grid[static_cast<std::size_t>(job / k)];
+        const int f = job % k;
+        std::vector<int> inner_train, inner_test;
+        const int n = static_cast<int>(train.size());
+        for (int s = 0; s < n; ++s)
+          (s >= f * n / k && s < (f + 1) * n / k ? inner_test : inner_train)
+              .push_back(train[static_cast<std::size_t>(s)]);
+        const Model model = train_on(dataset, inner_train, inner, C);
+        acc[static_cast<std::size_t>(job)] = accuracy(model, dataset, inner_test, inner, method);
+      }
+    } catch (...) {
+      errors[static_cast<std::size_t>(t)] = std::current_exception();
+      next = jobs;
     }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(worker, t);
+  worker(0);
+  for (auto& th : pool) th.join();
+  for (const auto& e : errors)
+    if (e) std::rethrow_exception(e);
+  double best_C = params.C_grid[0], best = -1.0;
+  for (int g = 0; g < G; ++g) {
+    double sum = 0.0;
+    for (int f = 0; f < k; ++f) sum += acc[static_cast<std::size_t>(g * k + f)];
+    const double C = params.C_grid[static_cast<std::size_t>(g)];
     const double score = sum / k;
     if (scores) scores->emplace_back(C, score);
     if (params.train.progress) std::fprintf(stderr, "C %.4g inner-CV accuracy %.4f\n", C, score);

@@ -1,6 +1,8 @@
 // The compiled part of learning/bcfw.hpp. Per example i the algorithm keeps the block
 // w_i = psi_i(ybar) / (lambda n) of the current iterate and its loss term l_i; a step moves
-// (w_i, l_i) towards the oracle's corner (w_s, l_s) by the exact line-search gamma.
+// (w_i, l_i) towards the oracle's corner (w_s, l_s) by the exact line-search gamma. Corners are
+// cached per example; between oracle passes, cheap steps towards the most violated cached
+// corner make progress on the same dual at the cost of a few dot products.
 #include "scenelab/learning/bcfw.hpp"
 
 #include <algorithm>
@@ -10,6 +12,7 @@
 #include <random>
 
 #include "scenelab/core/error.hpp"
+#include "scenelab/inference/exact.hpp"
 #include "scenelab/inference/qpbo.hpp"
 
 namespace scenelab {
@@ -43,6 +46,53 @@ TrainResult train_bcfw(Model& model, const std::vector<TrainingExample>& example
   std::iota(order.begin(), order.end(), 0);
   Eigen::VectorXd psi(D);
 
+  struct Corner {
+    Eigen::VectorXd v;  // psi / (lambda n)
+    double l = 0.0;     // (delta - w0.psi) / n
+    long long last_used = 0;
+  };
+  std::vector<std::vector<Corner>> cache(static_cast<std::size_t>(n));
+  const bool caching = params.cache_size > 0 && params.cache_passes > 0;
+  long long clock = 0;
+
+  // One line-search step of block i towards corner (v_s, l_s); returns the block gap before it.
+  auto step = [&](int i, const Eigen::VectorXd& v_s, double l_s) {
+    Eigen::VectorXd& vi = v_block[static_cast<std::size_t>(i)];
+    double& li = l_block[static_cast<std::size_t>(i)];
+    const Eigen::VectorXd diff = vi - v_s;
+    const double block_gap = lambda * diff.dot(v) - li + l_s;
+    const double denom = lambda * diff.squaredNorm();
+    const double gamma = denom > 0.0 ? std::clamp(block_gap / denom, 0.0, 1.0) : 1.0;
+    if (gamma > 0.0) {
+      v -= gamma * diff;
+      l += gamma * (l_s - li);
+      vi -= gamma * diff;
+      li += gamma * (l_s - li);
+    }
+    ++steps;
+    if (params.average) {
+      const double rho = 2.0 / (static_cast<double>(steps) + 1.0);
+      v_avg = (1.0 - rho) * v_avg + rho * v;
+    }
+    return block_gap;
+  };
+  auto remember = [&](int i, Eigen::VectorXd v_s, double l_s) {
+    auto& c = cache[static_cast<std::size_t>(i)];
+    for (Corner& k : c)
+      if (std::abs(k.l - l_s) <= 1e-12 * (1.0 + std::abs(l_s)) &&
+          (k.v - v_s).squaredNorm() <= 1e-18 * (1.0 + v_s.squaredNorm())) {
+        k.last_used = ++clock;
+        return;
+      }
+    if (static_cast<int>(c.size()) >= params.cache_size) {
+      auto oldest = std::min_element(c.begin(), c.end(), [](const Corner& a, const Corner& b) {
+        return a.last_used < b.last_used;
+      });
+      c.erase(oldest);
+    }
+    c.push_back(Corner{std::move(v_s), l_s, ++clock});
+  };
+
   for (int pass = 1; pass <= params.passes; ++pass) {
     std::shuffle(order.begin(), order.end(), rng);
     double gap = 0.0, loss_sum = 0.0;
@@ -53,6 +103,13 @@ TrainResult train_bcfw(Model& model, const std::vector<TrainingExample>& example
       Labeling ybar;
       if (model.groups.empty() || energy.num_edges() == 0) {
         ybar = solve_without_edges(energy, params.node_only_constraint);
+      } else if (params.exact_oracle) {
+        ExactParams xp;
+        xp.time_limit_seconds = params.exact_time_limit;
+        ybar = solve_exact(energy, xp);
+        ybar.y.setZero();
+        for (std::size_t r = 0; r < ybar.label.size(); ++r)
+          if (ybar.label[r] >= 0) ybar.y(static_cast<Eigen::Index>(r), ybar.label[r]) = 1.0;
       } else {
         ybar = qpbo.solve(energy);
         if (params.round_oracle) {
@@ -68,25 +125,32 @@ TrainResult train_bcfw(Model& model, const std::vector<TrainingExample>& example
       loss_sum += delta;
       // Corner of block i: v_s = psi / (lambda n); its loss term folds in the prior,
       // H_i(w0 + v) = max_y [Delta - w0.psi] - v.psi.
-      const Eigen::VectorXd v_s = psi / (lambda * n);
+      Eigen::VectorXd v_s = psi / (lambda * n);
       const double l_s = (delta - w0.dot(psi)) / n;
-      Eigen::VectorXd& vi = v_block[static_cast<std::size_t>(i)];
-      double& li = l_block[static_cast<std::size_t>(i)];
-      const Eigen::VectorXd diff = vi - v_s;
-      const double block_gap = lambda * diff.dot(v) - li + l_s;
-      gap += block_gap;
-      const double denom = lambda * diff.squaredNorm();
-      const double gamma = denom > 0.0 ? std::clamp(block_gap / denom, 0.0, 1.0) : 1.0;
-      const Eigen::VectorXd vi_new = (1.0 - gamma) * vi + gamma * v_s;
-      const double li_new = (1.0 - gamma) * li + gamma * l_s;
-      v += vi_new - vi;
-      l += li_new - li;
-      vi = vi_new;
-      li = li_new;
-      ++steps;
-      if (params.average) {
-        const double rho = 2.0 / (static_cast<double>(steps) + 1.0);
-        v_avg = (1.0 - rho) * v_avg + rho * v;
+      gap += step(i, v_s, l_s);
+      if (caching) remember(i, std::move(v_s), l_s);
+    }
+    if (caching) {
+      for (int round = 0; round < params.cache_passes; ++round) {
+        for (int i : order) {
+          auto& c = cache[static_cast<std::size_t>(i)];
+          if (c.empty()) continue;
+          const Eigen::VectorXd& vi = v_block[static_cast<std::size_t>(i)];
+          const double base = lambda * vi.dot(v) - l_block[static_cast<std::size_t>(i)];
+          int best = -1;
+          double best_gap = 0.0;
+          for (std::size_t k = 0; k < c.size(); ++k) {
+            const double g = base - lambda * c[k].v.dot(v) + c[k].l;
+            if (g > best_gap) {
+              best_gap = g;
+              best = static_cast<int>(k);
+            }
+          }
+          if (best < 0) continue;
+          Corner& corner = c[static_cast<std::size_t>(best)];
+          corner.last_used = ++clock;
+          step(i, corner.v, corner.l);
+        }
       }
     }
     IterationRecord rec;

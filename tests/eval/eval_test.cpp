@@ -127,5 +127,44 @@ TEST(Experiment, TestScenesDoNotTouchTraining) {
             a.features.node_binning.thresholds);
 }
 
+TEST(Experiment, ParallelCSelectionMatchesTheSerialOne) {
+  testing::SyntheticParams sp;
+  sp.scenes = 8;
+  sp.noise = 0.6;
+  const auto ds = testing::synthetic_dataset(sp);
+  ExperimentParams p;
+  p.variant = "parsimon";
+  p.trainer = "bcfw";
+  p.passes = 20;
+  p.inference = "exact";
+  p.C_grid = {0.1, 1.0, 10.0};
+  p.inner_folds = 3;
+  const auto folds = make_folds(ds, 4);
+  std::vector<std::pair<double, double>> serial, parallel;
+  p.train.threads = 1;
+  const double c1 = select_C(ds, folds[0].train, p, &serial);
+  p.train.threads = 2;
+  const double c2 = select_C(ds, folds[0].train, p, &parallel);
+  EXPECT_EQ(c1, c2);
+  EXPECT_EQ(serial, parallel);
+  ASSERT_EQ(serial.size(), 3u);
+  for (const auto& [C, score] : serial) {
+    EXPECT_GE(score, 0.0);
+    EXPECT_LE(score, 1.0);
+  }
+}
+
+TEST(Experiment, RejectsMoreAssociativeColumnsThanTheDatasetHas) {
+  const auto ds = testing::synthetic_dataset({});
+  ExperimentParams p;
+  p.variant = "parsimon";
+  p.assoc_edge_columns = static_cast<int>(ds.scenes[0].edge_features.cols()) + 1;
+  EXPECT_THROW(make_fold_model(ds, {0, 1}, p), InvalidArgument);
+  p.assoc_edge_columns = 0;
+  const Model m = make_fold_model(ds, {0, 1}, p);
+  ASSERT_EQ(m.groups.size(), 1u);
+  EXPECT_EQ(m.groups[0].clique, CliqueType::non_associative);
+}
+
 }  // namespace
 }  // namespace scenelab

@@ -229,5 +229,57 @@ TEST(Bcfw, RejectsBadParametersAndKeepsThePriorAtTinyC) {
   EXPECT_LE((r.w - bp.prior).cwiseAbs().maxCoeff(), 1e-3);
 }
 
+TEST(Bcfw, CachedCornersNeverLowerTheDualAndReachAtLeastThePlainDual) {
+  testing::SyntheticParams sp;
+  sp.nodes = 4;
+  sp.scenes = 5;
+  sp.noise = 0.3;
+  const auto ds = testing::synthetic_dataset(sp);
+  Model plain = model_for(ds, Variant::parsimon);
+  Model cached = plain;
+  const auto examples = make_examples(plain, pointers(ds), LossKind::micro);
+  BcfwParams bp;
+  bp.C = 10.0;
+  bp.passes = 15;
+  bp.gap_tolerance = 0.0;
+  bp.cache_size = 0;
+  const TrainResult a = train_bcfw(plain, examples, bp);
+  bp.cache_size = 6;
+  bp.cache_passes = 4;
+  const TrainResult b = train_bcfw(cached, examples, bp);
+  // Every step (oracle or cached corner) is an exact line search on the same dual.
+  for (std::size_t t = 1; t < b.history.size(); ++t)
+    EXPECT_GE(b.history[t].dual_objective, b.history[t - 1].dual_objective - 1e-12);
+  EXPECT_GE(b.history.back().dual_objective, a.history.back().dual_objective - 1e-9);
+  // The dual is a lower bound of the primal at every pass.
+  for (const auto& rec : b.history) EXPECT_GE(rec.primal_objective, rec.dual_objective - 1e-9);
+}
+
+TEST(Bcfw, ExactAndRoundedOraclesFitSeparableProblems) {
+  testing::SyntheticParams sp;
+  sp.nodes = 3;
+  sp.scenes = 4;
+  sp.noise = 0.05;
+  const auto ds = testing::synthetic_dataset(sp);
+  for (int oracle = 0; oracle < 2; ++oracle) {
+    Model m = model_for(ds, Variant::parsimon);
+    const auto examples = make_examples(m, pointers(ds), LossKind::micro);
+    BcfwParams bp;
+    bp.C = 100.0;
+    bp.passes = 300;
+    bp.gap_tolerance = 1e-4;
+    bp.exact_oracle = oracle == 0;
+    bp.round_oracle = oracle == 1;
+    const TrainResult r = train_bcfw(m, examples, bp);
+    for (const auto& ex : examples) {
+      const Labeling lab =
+          solve_brute_force(build_energy(m, ex.scene), LabelConstraint::exactly_one);
+      for (int i = 0; i < ex.y.rows(); ++i)
+        EXPECT_EQ(ex.y(i, lab.label[i]), 1.0) << "oracle " << oracle;
+    }
+    EXPECT_LT(r.history.back().violation, r.history.front().violation);
+  }
+}
+
 }  // namespace
 }  // namespace scenelab

@@ -30,6 +30,11 @@ struct ExperimentParams {
   /// Associative edge columns = dataset.num_assoc_edge_features * this (the Cornell files give A
   /// in raw edge features; each is 10 binned columns).
   int assoc_columns_per_feature = 10;
+  /// >= 0: the number of leading binned edge columns that are (object-)associative, overriding
+  /// the dataset's A * assoc_columns_per_feature (see docs/learning.md, "Edge columns").
+  int assoc_edge_columns = -1;
+  /// > 0: Model::edge_scale; 0: nodes / edges of the training scenes.
+  double edge_scale = 0.0;
   double mip_time_limit_seconds = 60.0;
   /// Context models: first train node_only (C = node_only_C, or chosen from C_grid by inner CV
   /// on the same training scenes), then train the context model regularised towards that
@@ -41,6 +46,10 @@ struct ExperimentParams {
   /// Frank-Wolfe on the same objective (train_bcfw), `passes` passes over the examples.
   std::string trainer = "ssvm";
   int passes = 100;
+  bool exact_oracle = false;       ///< bcfw: exact one-label loss-augmented inference
+  double oracle_time_limit = 2.0;  ///< bcfw: seconds per exact oracle call
+  int cache_size = 8;              ///< bcfw: cached corners per example (BcfwParams::cache_size)
+  int cache_passes = 5;            ///< bcfw: cached-corner passes after each oracle pass
   TrainParams train;
 };
 

@@ -18,9 +18,21 @@ struct BcfwParams {
   std::uint64_t seed = 1;       ///< example order: a seeded permutation per pass
   bool average = true;          ///< return the weighted average 2/(k(k+1)) sum_t t w_t
   bool round_oracle = false;    ///< as TrainParams::round_oracle
+  /// Loss-augmented inference by the exact one-label solver (solve_exact) instead of the QPBO
+  /// relaxation: the n-slack SVM over one-label labelings, the labelings test-time inference
+  /// returns. A call that hits exact_time_limit uses its incumbent (a valid, possibly not the
+  /// most violated, corner).
+  bool exact_oracle = false;
+  double exact_time_limit = 2.0;
   LabelConstraint node_only_constraint = LabelConstraint::any;
   bool progress = false;  ///< one line per pass on stderr
   Eigen::VectorXd prior;  ///< w0 (empty: zero)
+  /// Multi-plane steps (Shah, Kolmogorov, Lampert 2015): the last `cache_size` distinct oracle
+  /// corners of each example are kept, and after every pass of oracle calls `cache_passes`
+  /// cheap passes step each example towards its most violated cached corner (exact line
+  /// search, the same dual). 0 turns either off (plain BCFW).
+  int cache_size = 8;
+  int cache_passes = 5;
 };
 
 /// Trains model.w in place; history has one record per pass (dual_objective: the FW dual
