@@ -40,6 +40,7 @@ struct CommonOptions {
   double edge_scale = 0.0;
   std::string oracle = "qpbo";
   double oracle_time_limit = 2.0;
+  long long oracle_max_nodes = 0;
   int cache_passes = 5;
 };
 
@@ -74,6 +75,8 @@ void add_common(CLI::App* cmd, CommonOptions& o) {
                   "exact (one label per node)");
   cmd->add_option("--oracle-time-limit", o.oracle_time_limit,
                   "bcfw: seconds per exact oracle call (the incumbent is used when hit)");
+  cmd->add_option("--oracle-max-nodes", o.oracle_max_nodes,
+                  "bcfw: branch-and-bound nodes per exact oracle call (0: no limit)");
   cmd->add_option("--cache-size", o.cache_size, "bcfw: cached oracle corners per scene (0: off)");
   cmd->add_option("--cache-passes", o.cache_passes,
                   "bcfw: passes over cached corners after each oracle pass (0: off)");
@@ -110,6 +113,8 @@ ExperimentParams to_params(const CommonOptions& o) {
   p.exact_oracle = o.oracle == "exact";
   if (!(o.oracle_time_limit > 0.0)) throw InvalidArgument("--oracle-time-limit must be positive");
   p.oracle_time_limit = o.oracle_time_limit;
+  if (o.oracle_max_nodes < 0) throw InvalidArgument("--oracle-max-nodes must be at least 0");
+  p.oracle_max_nodes = o.oracle_max_nodes;
   if (o.edge_scale < 0.0) throw InvalidArgument("--edge-scale must be positive");
   p.edge_scale = o.edge_scale;
   p.cache_passes = o.cache_passes;

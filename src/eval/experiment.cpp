@@ -168,6 +168,7 @@ Model train_on(const SegmentDataset& dataset, const std::vector<int>& train,
     bp.cache_size = params.cache_size;
     bp.exact_oracle = params.exact_oracle;
     bp.exact_time_limit = params.oracle_time_limit;
+    bp.exact_max_nodes = params.oracle_max_nodes;
     bp.cache_passes = params.cache_passes;
     bp.gap_tolerance = tp.epsilon;
     bp.round_oracle = tp.round_oracle;

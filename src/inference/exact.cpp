@@ -76,10 +76,14 @@ class BranchAndBound {
     improve_and_offer();
     std::vector<Node> stack;
     stack.push_back(std::move(root));
-    bool stopped = false;
+    bool stopped = false, node_limit = false;
     while (!stack.empty()) {
       if (out_of_time()) {
         stopped = true;
+        break;
+      }
+      if (params_.max_nodes > 0 && nodes_ >= params_.max_nodes) {
+        stopped = node_limit = true;
         break;
       }
       Node node = std::move(stack.back());
@@ -142,7 +146,7 @@ class BranchAndBound {
     if (stopped) {
       double open = proven_;
       for (const Node& n : stack) open = std::max(open, n.bound);
-      result.stats.status = SolveStatus::time_limit;
+      result.stats.status = node_limit ? SolveStatus::feasible : SolveStatus::time_limit;
       result.stats.bound = std::max(open, incumbent_);
     } else {
       result.stats.status = SolveStatus::optimal;

@@ -106,6 +106,7 @@ TrainResult train_bcfw(Model& model, const std::vector<TrainingExample>& example
       } else if (params.exact_oracle) {
         ExactParams xp;
         xp.time_limit_seconds = params.exact_time_limit;
+        xp.max_nodes = params.exact_max_nodes;
         ybar = solve_exact(energy, xp);
         ybar.y.setZero();
         for (std::size_t r = 0; r < ybar.label.size(); ++r)

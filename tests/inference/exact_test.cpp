@@ -66,6 +66,28 @@ TEST(Exact, TimeLimitOnAHardProblem) {
   EXPECT_LT(r.stats.seconds, 30.0);
 }
 
+TEST(Exact, NodeLimitIsDeterministicAndKeepsAValidBound) {
+  RandomEnergyParams p;
+  p.nodes = 40;
+  p.labels = 17;
+  p.edge_probability = 0.3;
+  p.zero_fraction = 0.0;
+  p.pairwise_scale = 3.0;
+  const Energy e = random_energy(5, p);
+  ExactParams params;
+  params.max_nodes = 5;
+  const Labeling a = solve_exact(e, params), b = solve_exact(e, params);
+  EXPECT_EQ(a.stats.status, SolveStatus::feasible);
+  EXPECT_LE(a.stats.iterations, 5);
+  EXPECT_EQ(a.label, b.label);
+  EXPECT_EQ(a.stats.objective, b.stats.objective);
+  EXPECT_GE(a.stats.bound, a.stats.objective);
+  EXPECT_NEAR(e.evaluate(a.label), a.stats.objective, 1e-9);
+  // A larger budget never does worse: depth-first search keeps improving its incumbent.
+  params.max_nodes = 50;
+  EXPECT_GE(solve_exact(e, params).stats.objective, a.stats.objective - 1e-12);
+}
+
 TEST(Exact, DegenerateInput) {
   const Labeling empty = solve_exact(Energy(0, 4, {}));
   EXPECT_EQ(empty.stats.status, SolveStatus::optimal);

@@ -48,6 +48,7 @@ struct ExperimentParams {
   int passes = 100;
   bool exact_oracle = false;       ///< bcfw: exact one-label loss-augmented inference
   double oracle_time_limit = 2.0;  ///< bcfw: seconds per exact oracle call
+  long long oracle_max_nodes = 0;  ///< bcfw: branch-and-bound nodes per exact oracle call
   int cache_size = 8;              ///< bcfw: cached corners per example (BcfwParams::cache_size)
   int cache_passes = 5;            ///< bcfw: cached-corner passes after each oracle pass
   TrainParams train;

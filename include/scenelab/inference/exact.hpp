@@ -14,6 +14,9 @@ struct ExactParams {
   LabelConstraint constraint = LabelConstraint::exactly_one;
   /// Optimality is declared when bound - value <= relative_gap * (1 + |value|).
   double relative_gap = 1e-9;
+  /// > 0: stop after this many branch-and-bound nodes with the incumbent (status feasible,
+  /// bound = the largest open bound). A deterministic budget, unlike the time limit.
+  long long max_nodes = 0;
 };
 
 /// Maximizes f under params.constraint. stats.objective = f(label) (the incumbent), stats.bound =

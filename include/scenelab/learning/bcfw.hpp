@@ -20,10 +20,13 @@ struct BcfwParams {
   bool round_oracle = false;    ///< as TrainParams::round_oracle
   /// Loss-augmented inference by the exact one-label solver (solve_exact) instead of the QPBO
   /// relaxation: the n-slack SVM over one-label labelings, the labelings test-time inference
-  /// returns. A call that hits exact_time_limit uses its incumbent (a valid, possibly not the
-  /// most violated, corner).
+  /// returns. A call that hits exact_time_limit or exact_max_nodes uses its incumbent (a valid,
+  /// possibly not the most violated, corner).
   bool exact_oracle = false;
   double exact_time_limit = 2.0;
+  /// Branch-and-bound nodes per exact oracle call (ExactParams::max_nodes; 0: no limit). A
+  /// deterministic budget: the incumbent after it is the oracle's answer.
+  long long exact_max_nodes = 0;
   LabelConstraint node_only_constraint = LabelConstraint::any;
   bool progress = false;  ///< one line per pass on stderr
   Eigen::VectorXd prior;  ///< w0 (empty: zero)
