@@ -9,10 +9,12 @@ cli=${SCENELAB_CLI:-build/bin/scenelab}
 out=build/paper-table
 mkdir -p "$out"
 data=../shared/data/cornell
-# Context models: a fixed C (not tuned on any data) and an iteration cap: C selection by inner CV
-# costs 3 x |grid| extra trainings per fold, too slow for them on the shared 2-core machine.
-# Node-only rows choose C by 3-fold CV inside each training fold.
-edge_args=${EDGE_ARGS:-"--C 1 --init-node-only --epsilon 0.01 --max-iterations 60 --inference qpbo"}
+# Context models: block-coordinate Frank-Wolfe with cached corners, edge terms unscaled (the
+# paper's Psi), the paper's associative/non-associative split of the edge features (first 36 raw
+# features = 360 binned columns, docs/learning.md "Edge columns"), C by 3-fold CV inside each
+# training fold (2 threads), one label per node by the exact solver at test time.
+# Every row chooses C by 3-fold CV inside each training fold.
+edge_args=${EDGE_ARGS:-"--trainer bcfw --passes 100 --edge-scale 1 --assoc-edge-columns 360 --C-grid 3 30 --inference exact --mip-time-limit 10"}
 node_args=${NODE_ARGS:-"--C-grid 3 30 --epsilon 0.01 --max-iterations 300 --inference mip"}
 
 run() {  # name, args...
@@ -24,7 +26,7 @@ run() {  # name, args...
   mv "$out/$name.json.tmp" "$out/$name.json"
 }
 
-# Headline rows first (the whole run takes about 45 minutes on the shared 2-core machine).
+# Headline rows first (the whole run takes about 45 minutes on the 2-core machine).
 # shellcheck disable=SC2086
 run home-max_class "$data/home" --variant max_class --folds 4
 # shellcheck disable=SC2086
@@ -42,11 +44,14 @@ for f in all image shape; do
   # shellcheck disable=SC2086
   run "office-node_only-$f" "$data/office" --variant node_only --features "$f" --folds 4 $node_args
 done
-attr_args=${ATTR_ARGS:-"--C 10 --epsilon 0.01 --max-iterations 300 --inference qpbo"}
+attr_args=${ATTR_ARGS:-"--C-grid 1 10 100 --epsilon 0.01 --max-iterations 300 --inference qpbo"}
 for kind in office home; do
   # shellcheck disable=SC2086
   run "$kind-attributes-node_only" "$data/$kind" --variant node_only --attributes $attr_args
 done
+attr_edge_args=${ATTR_EDGE_ARGS:-"--trainer bcfw --passes 100 --edge-scale 1 --assoc-edge-columns 360 --C-grid 3 30 --inference qpbo"}
+# shellcheck disable=SC2086
+run home-attributes-parsimon "$data/home" --variant parsimon --attributes $attr_edge_args
 
 python3 - "$out" docs/results.md "$edge_args" "$node_args" <<'PY'
 import json, os, sys
@@ -84,20 +89,25 @@ section = ["## Learning: the paper's table on the real Cornell data", "",
            "Regenerate: `bash scripts/paper-table.sh` (JSON per row in build/paper-table/). 4 folds:",
            "home = the published folds, office = 4 contiguous groups of 6 scenes. Percent, averaged",
            "over folds (paper's definitions, docs/learning.md). Node binning fitted on each fold's",
-           "training scenes. Node-only rows: `%s` (C by 3-fold CV inside" % node_args,
-           "each training fold; one label per node by the per-node argmax, which is the MIP optimum",
-           "without edges). Context rows: `%s`." % edge_args, ""] + lines + [
-           "", "Attributes (multi-label over the class attributes, `--attributes %s`," % os.environ.get("ATTR_ARGS", "--C 10 --epsilon 0.01 --max-iterations 300 --inference qpbo"),
-           "node-only model, QPBO without the one-label constraint; precision/recall over attribute",
-           "indicators, fold-averaged; the paper's figures are for its full model):", "",
+           "training scenes; C by 3-fold CV inside each training fold (never the test scenes). Node-only",
+           "rows: `%s` (one label per node by the per-node argmax, which is the" % node_args,
+           "MIP optimum without edges). Context rows: `%s`." % edge_args,
+           "\"home train s\" is the whole 4-fold run including C selection.", ""] + lines + [
+           "", "Attributes (multi-label over the class attributes; node-only rows `--attributes %s`," % os.environ.get("ATTR_ARGS", "--C-grid 1 10 100 --epsilon 0.01 --max-iterations 300 --inference qpbo"),
+           "the parsimon row `--attributes %s`; QPBO without the" % os.environ.get("ATTR_EDGE_ARGS", "--trainer bcfw --passes 100 --edge-scale 1 --assoc-edge-columns 360 --C-grid 3 30 --inference qpbo"),
+           "one-label constraint; precision/recall over attribute indicators, fold-averaged; the",
+           "paper's figures are for its full model):", "",
            "| data | model | micro P | micro R | macro P | macro R | paper P | paper R |",
            "|---|---|---|---|---|---|---|---|"] + [
            "| %s | node_only (ours) | %s | %s | %s | %s | %s | %s |" % ((kind, ) + tuple(
                fmt(load(kind + "-attributes-node_only"), k) for k in
                ("micro_precision", "micro_recall", "macro_precision", "macro_recall")) + pp)
            for kind, pp in (("office", ("87.92", "71.93")), ("home", ("83.12", "70.03")))] + [
-           "", "Assessment against the targets, other runs (C = 10 without the node-only start,",
-           "attributes) and what limits the context rows: docs/learning.md, \"Results and targets\".", ""]
+           "| home | parsimon (ours) | %s | %s | %s | %s | 83.12 | 70.03 |" % tuple(
+               fmt(load("home-attributes-parsimon"), k) for k in
+               ("micro_precision", "micro_recall", "macro_precision", "macro_recall"))] + [
+           "", "Assessment against the targets, ablations and what limits the figures: docs/learning.md,",
+           "\"Results and targets\".", ""]
 text = open(results).read()
 start = text.index("## Learning: the paper's table on the real Cornell data")
 end = text.find("\n## ", start + 1)

@@ -37,7 +37,7 @@ struct CommonOptions {
   int passes = 100;
   int assoc_edge_columns = -1;
   int cache_size = 8;
-  double edge_scale = 0.0;
+  double edge_scale = 1.0;
   std::string oracle = "qpbo";
   double oracle_time_limit = 2.0;
   long long oracle_max_nodes = 0;
@@ -68,8 +68,9 @@ void add_common(CLI::App* cmd, CommonOptions& o) {
       "--trainer", o.trainer,
       "ssvm (1-slack cutting plane, the paper's) or bcfw (block-coordinate Frank-Wolfe)");
   cmd->add_option("--passes", o.passes, "bcfw: passes over the training scenes");
-  cmd->add_option("--edge-scale", o.edge_scale,
-                  "weight of edge terms relative to node terms (default: nodes / edges)");
+  cmd->add_option(
+      "--edge-scale", o.edge_scale,
+      "weight of edge terms relative to node terms (default 1, the paper's; 0: nodes / edges)");
   cmd->add_option("--oracle", o.oracle,
                   "bcfw loss-augmented inference: qpbo (the paper's relaxation), qpbo_rounded or "
                   "exact (one label per node)");
@@ -115,7 +116,7 @@ ExperimentParams to_params(const CommonOptions& o) {
   p.oracle_time_limit = o.oracle_time_limit;
   if (o.oracle_max_nodes < 0) throw InvalidArgument("--oracle-max-nodes must be at least 0");
   p.oracle_max_nodes = o.oracle_max_nodes;
-  if (o.edge_scale < 0.0) throw InvalidArgument("--edge-scale must be positive");
+  if (o.edge_scale < 0.0) throw InvalidArgument("--edge-scale must be at least 0");
   p.edge_scale = o.edge_scale;
   p.cache_passes = o.cache_passes;
   p.train.epsilon = o.epsilon;

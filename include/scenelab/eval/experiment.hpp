@@ -33,8 +33,9 @@ struct ExperimentParams {
   /// >= 0: the number of leading binned edge columns that are (object-)associative, overriding
   /// the dataset's A * assoc_columns_per_feature (see docs/learning.md, "Edge columns").
   int assoc_edge_columns = -1;
-  /// > 0: Model::edge_scale; 0: nodes / edges of the training scenes.
-  double edge_scale = 0.0;
+  /// > 0: Model::edge_scale (1: the paper's Psi, node and edge features on the same scale);
+  /// 0: nodes / edges of the training scenes (session 1's default).
+  double edge_scale = 1.0;
   double mip_time_limit_seconds = 60.0;
   /// Context models: first train node_only (C = node_only_C, or chosen from C_grid by inner CV
   /// on the same training scenes), then train the context model regularised towards that
@@ -85,7 +86,7 @@ SegmentScene drop_unlabelled(const SegmentScene& scene);
 std::vector<Fold> make_folds(const SegmentDataset& dataset, int k);
 
 /// An untrained model for training on `train` scenes of the dataset: feature subset, node
-/// binning fitted on those scenes only, clique layout, edge_scale = nodes / edges of `train`.
+/// binning fitted on those scenes only, clique layout, edge_scale from params.edge_scale.
 Model make_fold_model(const SegmentDataset& dataset, const std::vector<int>& train,
                       const ExperimentParams& params);
 
