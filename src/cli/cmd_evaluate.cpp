@@ -161,6 +161,7 @@ void run_evaluate(const CommonOptions& o, int folds, int max_folds, const std::s
   out["label_space"] = attr ? "attributes" : "classes";
   out["folds"] = static_cast<int>(r.folds.size());
   out["train_seconds"] = std::round(r.train_seconds * 100.0) / 100.0;
+  out["wall_seconds"] = std::round(r.wall_seconds * 100.0) / 100.0;
   out["qpbo_rounded"] = metrics_json(r.metrics_qpbo);
   nlohmann::json per_class = nlohmann::json::array();
   for (std::size_t k = 0; k < r.metrics.per_class.size(); ++k) {

@@ -353,7 +353,16 @@ ExperimentReport run_experiment(const SegmentDataset& dataset, const ExperimentP
   const int nfolds = params.max_folds > 0
                          ? std::min<int>(params.max_folds, static_cast<int>(folds.size()))
                          : static_cast<int>(folds.size());
-  for (int f = 0; f < nfolds; ++f) {
+  // Folds are independent: with fold_threads > 1 they run concurrently (each fold's C selection
+  // then single-threaded). GLPK is not re-entrant, so MIP test inference keeps folds serial.
+  const int fold_threads =
+      params.inference == "mip" ? 1 : std::max(1, std::min(params.fold_threads, nfolds));
+  ExperimentParams fold_params = params;
+  if (fold_threads > 1) fold_params.train.threads = 1;
+  std::vector<FoldReport> reports(static_cast<std::size_t>(nfolds));
+  const auto wall_start = std::chrono::steady_clock::now();
+  auto run_fold = [&](int f) {
+    const ExperimentParams& params = fold_params;
     const Fold& fold = folds[static_cast<std::size_t>(f)];
     FoldReport fr;
     fr.fold = f + 1;
@@ -403,7 +412,6 @@ ExperimentReport run_experiment(const SegmentDataset& dataset, const ExperimentP
           predict_labels(model, scene, params.inference, params.mip_time_limit_seconds, &ms, &opt);
       pred.insert(pred.end(), p.begin(), p.end());
       fr.inference_ms.push_back(ms);
-      all_ms.push_back(ms);
       fr.optimal += opt ? 1 : 0;
       if (params.inference == "qpbo" || model.groups.empty()) {
         pred_qpbo.insert(pred_qpbo.end(), p.begin(), p.end());
@@ -423,9 +431,33 @@ ExperimentReport run_experiment(const SegmentDataset& dataset, const ExperimentP
       std::fprintf(stderr, "fold %d: C %.4g, %d iterations, train %.1fs, micro %.2f (qpbo %.2f)\n",
                    fr.fold, fr.C, fr.iterations, fr.train_seconds, fr.metrics.micro_precision,
                    fr.metrics_qpbo.micro_precision);
+    reports[static_cast<std::size_t>(f)] = std::move(fr);
+  };
+  {
+    std::atomic<int> next{0};
+    std::vector<std::exception_ptr> errors(static_cast<std::size_t>(fold_threads));
+    auto worker = [&](int t) {
+      try {
+        for (int f = next++; f < nfolds; f = next++) run_fold(f);
+      } catch (...) {
+        errors[static_cast<std::size_t>(t)] = std::current_exception();
+        next = nfolds;
+      }
+    };
+    std::vector<std::thread> pool;
+    for (int t = 1; t < fold_threads; ++t) pool.emplace_back(worker, t);
+    worker(0);
+    for (auto& th : pool) th.join();
+    for (const auto& e : errors)
+      if (e) std::rethrow_exception(e);
+  }
+  report.wall_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  for (FoldReport& fr : reports) {
     report.train_seconds += fr.train_seconds;
     if (!max_class && fr.optimal < fr.scenes && params.label_space == LabelSpace::classes)
       report.all_optimal = false;
+    all_ms.insert(all_ms.end(), fr.inference_ms.begin(), fr.inference_ms.end());
     per_fold.push_back(fr.metrics);
     per_fold_qpbo.push_back(fr.metrics_qpbo);
     report.folds.push_back(std::move(fr));

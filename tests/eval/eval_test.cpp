@@ -154,6 +154,34 @@ TEST(Experiment, ParallelCSelectionMatchesTheSerialOne) {
   }
 }
 
+TEST(Experiment, ConcurrentFoldsGiveTheSerialReport) {
+  testing::SyntheticParams sp;
+  sp.scenes = 8;
+  sp.noise = 0.6;
+  const auto ds = testing::synthetic_dataset(sp);
+  ExperimentParams p;
+  p.variant = "parsimon";
+  p.trainer = "bcfw";
+  p.passes = 15;
+  p.inference = "exact";
+  p.C_grid = {0.3, 3.0};
+  p.fold_threads = 1;
+  const ExperimentReport a = run_experiment(ds, p);
+  p.fold_threads = 2;
+  const ExperimentReport b = run_experiment(ds, p);
+  ASSERT_EQ(a.folds.size(), 4u);
+  ASSERT_EQ(b.folds.size(), 4u);
+  EXPECT_EQ(a.metrics.micro_precision, b.metrics.micro_precision);
+  EXPECT_EQ(a.metrics_qpbo.macro_recall, b.metrics_qpbo.macro_recall);
+  for (std::size_t f = 0; f < 4; ++f) {
+    EXPECT_EQ(a.folds[f].fold, b.folds[f].fold);
+    EXPECT_EQ(a.folds[f].C, b.folds[f].C);
+    EXPECT_EQ(a.folds[f].c_scores, b.folds[f].c_scores);
+    EXPECT_EQ(a.folds[f].metrics.micro_precision, b.folds[f].metrics.micro_precision);
+  }
+  EXPECT_GT(b.wall_seconds, 0.0);
+}
+
 TEST(Experiment, RejectsMoreAssociativeColumnsThanTheDatasetHas) {
   const auto ds = testing::synthetic_dataset({});
   ExperimentParams p;

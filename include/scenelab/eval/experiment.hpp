@@ -24,6 +24,9 @@ struct ExperimentParams {
   double C = 0.0;                 ///< > 0: use this C; 0: choose from C_grid by inner CV
   std::vector<double> C_grid = {0.3, 3.0, 30.0};
   int inner_folds = 3;
+  /// Folds trained and tested concurrently (each then selects C on one thread); 1: serial.
+  /// MIP test inference always runs the folds serially (GLPK is not re-entrant).
+  int fold_threads = 2;
   /// Bin raw node features per fold on the training scenes (when the dataset has raw node
   /// features); false: use the dataset's given binned columns.
   bool rebin_nodes = true;
@@ -75,6 +78,7 @@ struct ExperimentReport {
   Metrics metrics_qpbo;  ///< averaged over folds
   std::vector<FoldReport> folds;
   double train_seconds = 0.0;  ///< total over folds, including C selection
+  double wall_seconds = 0.0;   ///< wall time of the whole run (folds may run concurrently)
   double median_ms = 0.0, max_ms = 0.0;
   bool all_optimal = true;
 };
