@@ -1,7 +1,8 @@
 // Energies for the inference benchmarks. Real: every Cornell home scene graph with its real
-// binned node (520) and edge (430) features, scored by a FIXED-SEED RANDOM parsimonious-like
-// model (no trained weights yet). Synthetic: seeded random graphs of N segments, K = 17, about 8
-// directed edges per node, for the scaling runs.
+// binned node (520) and edge (430) features, scored by (a) a parsimon model trained by BCFW on
+// home fold 1's training scenes (or loaded from a model file) and (b) a FIXED-SEED RANDOM
+// parsimonious-like model. Synthetic: seeded random graphs of N segments, K = 17, about 8
+// directed edges per node, for the scaling runs, scored by the same two models.
 #pragma once
 
 #include <cmath>
@@ -122,6 +123,53 @@ inline BinnedGraph synthetic_graph(int n, int out_degree, std::uint64_t seed,
   for (int d = 0; d < static_cast<int>(out.edges.size()); ++d) {
     const auto [g, r] = rows_e[pick_e(rng)];
     out.edge_x.row(d) = pool[g].edge_x.row(r);
+  }
+  return out;
+}
+
+/// The same graph as synthetic_graph(n, out_degree, seed, binned_graphs(data)) (same random
+/// draws), as a SegmentScene (binned and raw node rows, binned edge rows, labels -1) for a
+/// trained Model's prepare_scene.
+inline SegmentScene synthetic_scene(int n, int out_degree, std::uint64_t seed,
+                                    const SegmentDataset& data) {
+  std::mt19937_64 rng(seed);
+  std::uniform_int_distribution<int> node(0, std::max(0, n - 1));
+  std::vector<std::pair<int, int>> rows_n, rows_e;
+  for (int g = 0; g < static_cast<int>(data.scenes.size()); ++g) {
+    for (int r = 0; r < data.scenes[g].node_features.rows(); ++r) rows_n.push_back({g, r});
+    for (int r = 0; r < data.scenes[g].edge_features.rows(); ++r) rows_e.push_back({g, r});
+  }
+  if (rows_n.empty() || rows_e.empty()) throw InvalidArgument("empty pool", "synthetic_scene");
+  std::uniform_int_distribution<std::size_t> pick_n(0, rows_n.size() - 1),
+      pick_e(0, rows_e.size() - 1);
+  const SegmentScene& first = data.scenes[0];
+  SegmentScene out;
+  out.name = "synthetic_" + std::to_string(n);
+  std::map<std::pair<int, int>, int> seen;
+  auto add = [&](int i, int j) {
+    if (i != j && seen.emplace(std::make_pair(i, j), 0).second) out.edges.push_back({i, j});
+  };
+  for (int i = 0; i < n; ++i)
+    for (int d = 0; d < out_degree / 2; ++d) {
+      const int j = node(rng);
+      add(i, j);
+      add(j, i);
+    }
+  out.node_features.resize(n, first.node_features.cols());
+  out.raw_node_features.resize(first.raw_node_features.cols() ? n : 0,
+                               first.raw_node_features.cols());
+  for (int i = 0; i < n; ++i) {
+    const auto [g, r] = rows_n[pick_n(rng)];
+    out.node_features.row(i) = data.scenes[g].node_features.row(r);
+    if (out.raw_node_features.cols())
+      out.raw_node_features.row(i) = data.scenes[g].raw_node_features.row(r);
+    out.segment_ids.push_back(i + 1);
+    out.labels.push_back(-1);
+  }
+  out.edge_features.resize(static_cast<int>(out.edges.size()), first.edge_features.cols());
+  for (int d = 0; d < static_cast<int>(out.edges.size()); ++d) {
+    const auto [g, r] = rows_e[pick_e(rng)];
+    out.edge_features.row(d) = data.scenes[g].edge_features.row(r);
   }
   return out;
 }

@@ -1,12 +1,15 @@
 // The QPBO solver: builds the doubled flow graph of the roof dual (our own construction from the
 // posiform of -f, see docs/inference.md) in a compressed-sparse-row layout whose buffers live in
-// the solver and are reused across calls, runs Boost.Graph's Boykov-Kolmogorov or push-relabel
-// max-flow, and reads the half-integral solution from the source side of the minimum cut.
+// the solver and are reused across calls, after fixing dominated indicators and a greedy start,
+// runs Boost.Graph's Boykov-Kolmogorov or push-relabel max-flow, and reads the half-integral
+// solution from the minimum cut with the largest source side.
 #include <algorithm>
 #include <boost/graph/boykov_kolmogorov_max_flow.hpp>
 #include <boost/graph/compressed_sparse_row_graph.hpp>
 #include <boost/graph/push_relabel_max_flow.hpp>
+#include <boost/property_map/function_property_map.hpp>
 #include <chrono>
+#include <cmath>
 #include <cstdint>
 
 #include "scenelab/inference/qpbo.hpp"
@@ -26,12 +29,10 @@ constexpr Vertex kNoArc = ~Vertex{0};
 
 struct QpboSolver::Buffers {
   Graph graph;
-  // Forward arcs as generated (source, target, capacity); each becomes two CSR arcs.
-  std::vector<Vertex> arc_from, arc_to;
-  std::vector<double> arc_cap;
-  // Per CSR arc.
-  std::vector<double> capacity, residual;
-  std::vector<EdgeDesc> reverse;
+  // Per CSR arc: the residual capacity (Boost's capacity map too: both routines read capacities
+  // only to initialise the residuals) and the position of the reverse arc.
+  std::vector<double> residual;
+  std::vector<Vertex> rev;
   // Per vertex.
   std::vector<Vertex> fill, sink_arc;
   std::vector<EdgeDesc> pred;
@@ -39,12 +40,104 @@ struct QpboSolver::Buffers {
   std::vector<long> distance;
   std::vector<std::uint8_t> source_side;
   std::vector<Vertex> queue;
-  // Per variable: the linear coefficient of the posiform being built.
-  std::vector<double> linear;
+  // Per indicator: linear coefficient of E = -f (updated by fixings), the sums of its negative
+  // and positive pair coefficients with free partners, their count, the fixed value (kFree or
+  // 0/1), the flow-graph index of a free indicator, and its incident terms (CSR).
+  std::vector<double> linear, neg, pos;
+  std::vector<int> remaining;
+  std::vector<std::int8_t> state;
+  std::vector<Vertex> index, inc_start, inc_term, stack;
+  std::vector<std::uint8_t> in_stack;
+  // Merged pair terms c x_u x_w of E (nonzero c).
+  std::vector<Vertex> term_u, term_w;
+  std::vector<double> term_c;
   std::vector<int> order;
   std::vector<double> table;
   double build_seconds = 0.0;
+  long long fixed = 0;
 };
+
+namespace {
+
+constexpr std::int8_t kFree = -1;
+
+// Fixes every indicator whose linear coefficient outweighs all its pair terms (see
+// docs/inference.md, "Dominance pre-fixing"), cascading; returns the constant of E collected
+// from the indicators fixed to 1 and counts the fixings in b.fixed.
+// The fixed value strict dominance gives indicator v now, or kFree.
+template <class Buffers>
+std::int8_t dominated(const Buffers& b, Vertex v) {
+  const double a = b.linear[v];
+  if (b.remaining[v] == 0) return a > 0 ? 0 : a < 0 ? 1 : kFree;  // exact; zero stays 1/2
+  // Setting x_v = 1 raises E by at least a + neg > 0 (so x_v = 0) whatever the others are, or
+  // lowers it by at least -(a + pos) > 0 (so x_v = 1). The relative margin guards against
+  // rounding in the running sums.
+  const double margin = 1e-12 * (std::abs(a) + b.pos[v] - b.neg[v]);
+  if (a + b.neg[v] > margin) return 0;
+  if (a + b.pos[v] < -margin) return 1;
+  return kFree;
+}
+
+template <class Buffers>
+double fix_dominated(Buffers& b, Vertex V) {
+  const std::size_t T = b.term_c.size();
+  b.neg.assign(V, 0.0);
+  b.pos.assign(V, 0.0);
+  b.remaining.assign(V, 0);
+  for (std::size_t t = 0; t < T; ++t) {
+    const double c = b.term_c[t];
+    const Vertex u = b.term_u[t], w = b.term_w[t];
+    (c < 0 ? b.neg : b.pos)[u] += c;
+    (c < 0 ? b.neg : b.pos)[w] += c;
+    ++b.remaining[u];
+    ++b.remaining[w];
+  }
+  // Nothing dominated (typical for scores of one scale): no cascade, no incidence lists.
+  bool any = false;
+  for (Vertex v = 0; v < V && !any; ++v) any = dominated(b, v) != kFree;
+  if (!any) return 0.0;
+  b.inc_start.resize(V + 1);
+  b.inc_start[0] = 0;
+  for (Vertex v = 0; v < V; ++v)
+    b.inc_start[v + 1] = b.inc_start[v] + static_cast<Vertex>(b.remaining[v]);
+  b.fill.assign(b.inc_start.begin(), b.inc_start.end() - 1);
+  b.inc_term.resize(2 * T);
+  for (std::size_t t = 0; t < T; ++t) {
+    b.inc_term[b.fill[b.term_u[t]]++] = static_cast<Vertex>(t);
+    b.inc_term[b.fill[b.term_w[t]]++] = static_cast<Vertex>(t);
+  }
+  b.stack.resize(V);
+  for (Vertex v = 0; v < V; ++v) b.stack[v] = V - 1 - v;
+  b.in_stack.assign(V, 1);
+  double constant = 0.0;
+  while (!b.stack.empty()) {
+    const Vertex v = b.stack.back();
+    b.stack.pop_back();
+    b.in_stack[v] = 0;
+    if (b.state[v] != kFree) continue;
+    const std::int8_t to = dominated(b, v);
+    if (to == kFree) continue;
+    b.state[v] = to;
+    ++b.fixed;
+    if (to == 1) constant += b.linear[v];
+    for (Vertex x = b.inc_start[v]; x < b.inc_start[v + 1]; ++x) {
+      const Vertex t = b.inc_term[x];
+      const Vertex w = b.term_u[t] == v ? b.term_w[t] : b.term_u[t];
+      if (b.state[w] != kFree) continue;
+      const double c = b.term_c[t];
+      (c < 0 ? b.neg : b.pos)[w] -= c;
+      if (to == 1) b.linear[w] += c;  // c x_v x_w = c x_w
+      if (--b.remaining[w] == 0) b.neg[w] = b.pos[w] = 0.0;
+      if (!b.in_stack[w]) {
+        b.in_stack[w] = 1;
+        b.stack.push_back(w);
+      }
+    }
+  }
+  return constant;
+}
+
+}  // namespace
 
 QpboSolver::QpboSolver(QpboParams params)
     : params_(params), buffers_(std::make_unique<Buffers>()) {}
@@ -52,6 +145,7 @@ QpboSolver::~QpboSolver() = default;
 QpboSolver::QpboSolver(QpboSolver&&) noexcept = default;
 QpboSolver& QpboSolver::operator=(QpboSolver&&) noexcept = default;
 double QpboSolver::last_build_seconds() const { return buffers_->build_seconds; }
+long long QpboSolver::last_fixed() const { return buffers_->fixed; }
 
 Labeling QpboSolver::solve(const Energy& energy) {
   validate_energy(energy);
@@ -59,150 +153,181 @@ Labeling QpboSolver::solve(const Energy& energy) {
   Buffers& b = *buffers_;
   const int N = energy.num_nodes, K = energy.num_labels;
   const Vertex V = static_cast<Vertex>(N) * static_cast<Vertex>(K);
-  // Vertex v < V is the indicator x_v (v = i*K + k), V + v its complement, then source and sink.
-  // A vertex on the sink side of a cut reads 1, on the source side 0; an arc (a -> c) is cut when
-  // a reads 0 and c reads 1. Every posiform term is entered twice with half its weight, once on
-  // the x vertices and once, mirrored, on the complements, so that a consistent cut costs exactly
-  // E(x) - constant with E = -f.
-  const Vertex source = 2 * V, sink = 2 * V + 1, num_vertices = 2 * V + 2;
-  b.arc_from.clear();
-  b.arc_to.clear();
-  b.arc_cap.clear();
-  auto arc = [&](Vertex from, Vertex to, double cap) {
-    b.arc_from.push_back(from);
-    b.arc_to.push_back(to);
-    b.arc_cap.push_back(cap);
-  };
-  b.linear.assign(V, 0.0);
+  // E = -f: linear coefficients and one pair coefficient per nonzero merged entry.
+  b.linear.resize(V);
   for (int i = 0; i < N; ++i)
     for (int k = 0; k < K; ++k) b.linear[static_cast<Vertex>(i) * K + k] = -energy.unary(i, k);
-  double constant = 0.0;
+  b.term_u.clear();
+  b.term_w.clear();
+  b.term_c.clear();
   inference_detail::for_each_merged_pair(
       energy, b.order, b.table, [&](int node_a, int node_b, const double* t) {
         for (int l = 0; l < K; ++l)
           for (int k = 0; k < K; ++k) {
-            const double c = -t[l * K + k];  // E gets c * x_u * x_w
+            const double c = -t[l * K + k];
             if (c == 0.0) continue;
-            const Vertex u = static_cast<Vertex>(node_a) * K + l;
-            const Vertex w = static_cast<Vertex>(node_b) * K + k;
-            if (c < 0) {
-              // Submodular: c x_u x_w = c x_u + |c| x_u (1 - x_w).
-              b.linear[u] += c;
-              arc(w, u, -0.5 * c);
-              arc(V + u, V + w, -0.5 * c);
-            } else {
-              // Not submodular: c x_u x_w, cut when x_u = 1 and the complement of x_w is 0.
-              arc(V + w, u, 0.5 * c);
-              arc(V + u, w, 0.5 * c);
-            }
+            b.term_u.push_back(static_cast<Vertex>(node_a) * K + l);
+            b.term_w.push_back(static_cast<Vertex>(node_b) * K + k);
+            b.term_c.push_back(c);
           }
       });
-  for (Vertex v = 0; v < V; ++v) {
-    const double a = b.linear[v];
-    if (a > 0) {
-      arc(source, v, 0.5 * a);  // a x_v
-      arc(V + v, sink, 0.5 * a);
-    } else if (a < 0) {
-      constant += a;  // a x_v = a + |a| (1 - x_v)
-      arc(source, V + v, -0.5 * a);
-      arc(v, sink, -0.5 * a);
-    }
-  }
+  b.state.assign(V, kFree);
+  b.fixed = 0;
+  double constant = params_.fix_dominated ? fix_dominated(b, V) : 0.0;
+  // Free indicators get flow-graph numbers.
+  b.index.resize(V);
+  Vertex F = 0;
+  for (Vertex v = 0; v < V; ++v) b.index[v] = b.state[v] == kFree ? F++ : kNoArc;
 
-  // Compressed sparse rows: each forward arc and its zero-capacity reverse, grouped by tail.
-  const std::size_t M = b.arc_from.size();
+  // Free indicator f is vertex 2f (x_f), its complement 2f + 1, then source and sink. A vertex
+  // on the sink side of a cut reads 1, on the source side 0; an arc (a -> c) is cut when a
+  // reads 0 and c reads 1. Every posiform term is entered twice with half its weight, once on
+  // the x vertices and once, mirrored, on the complements, so that a consistent cut costs exactly
+  // E(x) - constant. Each arc is stored with its reverse (capacity 0) in compressed sparse rows,
+  // filled directly: every pair term puts exactly one arc end on each of x_u, ~x_u, x_w, ~x_w.
+  const Vertex source = 2 * F, sink = 2 * F + 1, num_vertices = 2 * F + 2;
+  auto X = [](Vertex f) { return 2 * f; };
+  auto NX = [](Vertex f) { return 2 * f + 1; };
   auto& rowstart = b.graph.m_forward.m_rowstart;
   auto& column = b.graph.m_forward.m_column;
   rowstart.assign(num_vertices + 1, 0);
-  for (std::size_t a = 0; a < M; ++a) {
-    ++rowstart[b.arc_from[a] + 1];
-    ++rowstart[b.arc_to[a] + 1];
+  std::size_t M = 0;  // forward arcs
+  for (std::size_t t = 0; t < b.term_c.size(); ++t) {
+    const Vertex u = b.index[b.term_u[t]], w = b.index[b.term_w[t]];
+    if (u == kNoArc || w == kNoArc) continue;  // folded into the linear terms by the fixing
+    // Submodular (c < 0): c x_u x_w = c x_u + |c| x_u (1 - x_w).
+    if (b.term_c[t] < 0) b.linear[b.term_u[t]] += b.term_c[t];
+    ++rowstart[X(u) + 1];
+    ++rowstart[NX(u) + 1];
+    ++rowstart[X(w) + 1];
+    ++rowstart[NX(w) + 1];
+    M += 2;
+  }
+  for (Vertex v = 0; v < V; ++v) {
+    const Vertex f = b.index[v];
+    if (f == kNoArc || b.linear[v] == 0.0) continue;
+    ++rowstart[X(f) + 1];
+    ++rowstart[NX(f) + 1];
+    ++rowstart[source + 1];
+    ++rowstart[sink + 1];
+    M += 2;
   }
   for (Vertex v = 0; v < num_vertices; ++v) rowstart[v + 1] += rowstart[v];
   b.fill.assign(rowstart.begin(), rowstart.end() - 1);
   column.resize(2 * M);
-  b.capacity.resize(2 * M);
   b.residual.resize(2 * M);
-  b.reverse.resize(2 * M);
-  for (std::size_t a = 0; a < M; ++a) {
-    const Vertex from = b.arc_from[a], to = b.arc_to[a];
+  b.rev.resize(2 * M);
+  b.sink_arc.assign(num_vertices, kNoArc);
+  auto arc = [&](Vertex from, Vertex to, double cap) {
     const Vertex forward = b.fill[from]++, backward = b.fill[to]++;
     column[forward] = to;
     column[backward] = from;
-    b.capacity[forward] = b.arc_cap[a];
-    b.capacity[backward] = 0.0;
-    b.reverse[forward] = EdgeDesc(to, backward);
-    b.reverse[backward] = EdgeDesc(from, forward);
+    b.residual[forward] = cap;
+    b.residual[backward] = 0.0;
+    b.rev[forward] = backward;
+    b.rev[backward] = forward;
+    if (to == sink) b.sink_arc[from] = forward;
+  };
+  for (std::size_t t = 0; t < b.term_c.size(); ++t) {
+    const Vertex u = b.index[b.term_u[t]], w = b.index[b.term_w[t]];
+    if (u == kNoArc || w == kNoArc) continue;
+    const double c = b.term_c[t];  // E gets c * x_u * x_w
+    if (c < 0) {
+      arc(X(w), X(u), -0.5 * c);  // |c| x_u ~x_w
+      arc(NX(u), NX(w), -0.5 * c);
+    } else {
+      // Not submodular: c x_u x_w, cut when x_u = 1 and the complement of x_w is 0.
+      arc(NX(w), X(u), 0.5 * c);
+      arc(NX(u), X(w), 0.5 * c);
+    }
+  }
+  for (Vertex v = 0; v < V; ++v) {
+    const Vertex f = b.index[v];
+    if (f == kNoArc) continue;
+    const double a = b.linear[v];
+    if (a > 0) {
+      arc(source, X(f), 0.5 * a);  // a x_v
+      arc(NX(f), sink, 0.5 * a);
+    } else if (a < 0) {
+      constant += a;  // a x_v = a + |a| (1 - x_v)
+      arc(source, NX(f), -0.5 * a);
+      arc(X(f), sink, -0.5 * a);
+    }
   }
 
-  // Greedy start: push flow along every source -> a -> b -> sink path, and hand Boost the
-  // residual network (capacity minus this flow, reverse arcs credited). The max-flow of the
-  // residual network plus this flow is the max-flow of the original, and the final residual
-  // graph is the same, so the cut reading below is unchanged. On dense score blocks this
-  // carries about three quarters of the flow. Only for Boykov-Kolmogorov: Boost's push-relabel
-  // assumes zero-capacity reverse arcs (its preflow-to-flow conversion gives wrong residuals
-  // otherwise; the tests caught it).
+  // Greedy start: push flow along every source -> a -> c -> sink path and hand Boost the
+  // residual network (capacities minus this flow, reverse arcs credited). The max-flow of the
+  // residual network plus this flow is the max-flow of the original, and every minimum cut of
+  // the residual network is one of the original. On dense score blocks this carries most of the
+  // flow (76% on datas_1 in one measurement).
   double flow = 0.0;
-  b.sink_arc.assign(num_vertices, kNoArc);
-  for (Vertex a = 0; a < 2 * V; ++a)
-    for (Vertex x = rowstart[a]; x < rowstart[a + 1]; ++x)
-      if (column[x] == sink && b.capacity[x] > 0) b.sink_arc[a] = x;
-  const bool greedy_start = params_.algorithm == MaxFlowAlgorithm::boykov_kolmogorov;
-  for (Vertex x = rowstart[source]; greedy_start && x < rowstart[source + 1]; ++x) {
+  for (Vertex x = rowstart[source]; x < rowstart[source + 1]; ++x) {
     const Vertex a = column[x];
-    for (Vertex y = rowstart[a]; y < rowstart[a + 1] && b.capacity[x] > 0; ++y) {
-      const Vertex c = column[y];
-      const Vertex z = b.sink_arc[c];
-      if (z == kNoArc || b.capacity[y] <= 0 || b.capacity[z] <= 0) continue;
-      const double delta = std::min({b.capacity[x], b.capacity[y], b.capacity[z]});
-      b.capacity[x] -= delta;
-      b.capacity[b.reverse[x].idx] += delta;
-      b.capacity[y] -= delta;
-      b.capacity[b.reverse[y].idx] += delta;
-      b.capacity[z] -= delta;
-      b.capacity[b.reverse[z].idx] += delta;
+    double* r = b.residual.data();
+    for (Vertex y = rowstart[a]; y < rowstart[a + 1] && r[x] > 0; ++y) {
+      const Vertex z = b.sink_arc[column[y]];
+      if (z == kNoArc || r[y] <= 0 || r[z] <= 0) continue;
+      const double delta = std::min({r[x], r[y], r[z]});
+      r[x] -= delta;
+      r[b.rev[x]] += delta;
+      r[y] -= delta;
+      r[b.rev[y]] += delta;
+      r[z] -= delta;
+      r[b.rev[z]] += delta;
       flow += delta;
     }
   }
 
   b.build_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (V > 0) {
+  if (F > 0) {
     const auto edge_index = get(boost::edge_index, b.graph);
     const auto vertex_index = get(boost::vertex_index, b.graph);
-    auto capacity = boost::make_iterator_property_map(b.capacity.begin(), edge_index);
     auto residual = boost::make_iterator_property_map(b.residual.begin(), edge_index);
-    auto reverse = boost::make_iterator_property_map(b.reverse.begin(), edge_index);
-    double rest = 0.0;
+    auto capacity = residual;
+    const Vertex* col = column.data();
+    const Vertex* rev = b.rev.data();
+    auto reverse = boost::make_function_property_map<EdgeDesc>(
+        [col, rev](const EdgeDesc& e) { return EdgeDesc(col[e.idx], rev[e.idx]); });
     if (params_.algorithm == MaxFlowAlgorithm::boykov_kolmogorov) {
       b.pred.resize(num_vertices);
       b.color.resize(num_vertices);
       b.distance.resize(num_vertices);
-      rest = boost::boykov_kolmogorov_max_flow(
+      flow += boost::boykov_kolmogorov_max_flow(
           b.graph, capacity, residual, reverse,
           boost::make_iterator_property_map(b.pred.begin(), vertex_index),
           boost::make_iterator_property_map(b.color.begin(), vertex_index),
           boost::make_iterator_property_map(b.distance.begin(), vertex_index), vertex_index, source,
           sink);
     } else {
-      rest = boost::push_relabel_max_flow(b.graph, source, sink, capacity, residual, reverse,
-                                          vertex_index);
+      // Boost.Graph's push-relabel, first phase only (a maximum preflow: its excess at the sink
+      // is the max-flow value and its residual graph yields the minimum cut read below). This
+      // is what push_relabel_max_flow runs before converting the preflow into a flow, a step
+      // the cut does not need and which assumes zero-capacity reverse arcs (our greedy start
+      // credits them). The class is Boost's implementation detail (Boost 1.74 here).
+      boost::detail::push_relabel<Graph, decltype(capacity), decltype(residual), decltype(reverse),
+                                  decltype(vertex_index), double>
+          algorithm(b.graph, capacity, residual, reverse, source, sink, vertex_index);
+      flow += algorithm.maximum_preflow();
     }
-    flow += rest;
   }
 
-  // The minimum cut whose source side is everything reachable from the source in the residual
-  // graph; y_v = (reads(v) + 1 - reads(complement v)) / 2.
-  b.source_side.assign(num_vertices, 0);
+  // The minimum cut whose sink side is every vertex that reaches the sink in the residual graph
+  // (valid for a maximum preflow too: a vertex there with excess would still be active). Its
+  // source side is the largest of all minimum cuts, so y does not depend on the max-flow
+  // routine. y_v = (reads(x_v) + 1 - reads(~x_v)) / 2.
+  b.source_side.assign(num_vertices, 1);
   b.queue.clear();
-  b.queue.push_back(source);
-  b.source_side[source] = 1;
+  b.queue.push_back(sink);
+  b.source_side[sink] = 0;
   for (std::size_t head = 0; head < b.queue.size(); ++head) {
     const Vertex v = b.queue[head];
-    for (Vertex a = rowstart[v]; a < rowstart[v + 1]; ++a)
-      if (b.residual[a] > 0.0 && !b.source_side[column[a]]) {
-        b.source_side[column[a]] = 1;
-        b.queue.push_back(column[a]);
+    for (Vertex a = rowstart[v]; a < rowstart[v + 1]; ++a) {
+      const Vertex u = column[a];
+      if (b.source_side[u] && b.residual[b.rev[a]] > 0.0) {
+        b.source_side[u] = 0;
+        b.queue.push_back(u);
       }
+    }
   }
 
   Labeling result;
@@ -212,8 +337,12 @@ Labeling QpboSolver::solve(const Energy& energy) {
   for (int i = 0; i < N; ++i)
     for (int k = 0; k < K; ++k) {
       const Vertex v = static_cast<Vertex>(i) * K + k;
-      const bool x_zero = b.source_side[v], complement_zero = b.source_side[V + v];
-      const double y = x_zero && !complement_zero ? 0.0 : !x_zero && complement_zero ? 1.0 : 0.5;
+      double y = b.state[v];
+      if (b.state[v] == kFree) {
+        const Vertex f = b.index[v];
+        const bool x_zero = b.source_side[X(f)], complement_zero = b.source_side[NX(f)];
+        y = x_zero && !complement_zero ? 0.0 : !x_zero && complement_zero ? 1.0 : 0.5;
+      }
       result.y(i, k) = y;
       result.persistent[v] = y != 0.5;
       integral = integral && y != 0.5;
@@ -223,7 +352,7 @@ Labeling QpboSolver::solve(const Energy& energy) {
   result.stats.status = integral ? SolveStatus::optimal : SolveStatus::relaxed;
   result.stats.bound = -(constant + flow);
   result.stats.objective = energy.evaluate(result.label);
-  result.stats.iterations = static_cast<long long>(2 * M);
+  result.stats.iterations = static_cast<long long>(2 * M);  // CSR arcs, reverses included
   result.stats.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;

@@ -20,11 +20,16 @@ using testing::RandomEnergyParams;
 
 double tolerance(double scale) { return 1e-9 * (1.0 + std::abs(scale)); }
 
-void check_against_enumeration(const Energy& e, MaxFlowAlgorithm algorithm, std::uint64_t seed) {
-  QpboSolver solver({algorithm});
+void check_against_enumeration(const Energy& e, MaxFlowAlgorithm algorithm, std::uint64_t seed,
+                               bool fix_dominated = true) {
+  QpboParams params;
+  params.algorithm = algorithm;
+  params.fix_dominated = fix_dominated;
+  QpboSolver solver(params);
   const Labeling r = solver.solve(e);
   const double optimum = max_any(e);
-  SCOPED_TRACE("seed " + std::to_string(seed) + " algorithm " + to_string(algorithm));
+  SCOPED_TRACE("seed " + std::to_string(seed) + " algorithm " + to_string(algorithm) +
+               (fix_dominated ? " with fixing" : " plain graph"));
   ASSERT_EQ(r.y.rows(), e.num_nodes);
   ASSERT_EQ(r.y.cols(), e.num_labels);
   EXPECT_GE(r.stats.bound, optimum - tolerance(optimum));
@@ -60,7 +65,7 @@ TEST(Qpbo, BoundAndPersistencyOnRandomEnergies) {
     p.edge_probability = seed % 5 == 0 ? 1.0 : 0.5;
     const Energy e = random_energy(seed, p);
     for (auto algorithm : {MaxFlowAlgorithm::boykov_kolmogorov, MaxFlowAlgorithm::push_relabel})
-      check_against_enumeration(e, algorithm, seed);
+      for (bool fix : {true, false}) check_against_enumeration(e, algorithm, seed, fix);
     const Labeling r = solve_qpbo(e);
     bool half = false, persistent = false;
     for (auto flag : r.persistent) (flag ? persistent : half) = true;
@@ -70,6 +75,75 @@ TEST(Qpbo, BoundAndPersistencyOnRandomEnergies) {
   // The sample must exercise both outcomes, or the checks above prove little.
   EXPECT_GT(seeds_with_half, 20);
   EXPECT_GT(seeds_with_persistent, 100);
+}
+
+TEST(Qpbo, DominanceFixingKeepsTheRoofDualSolution) {
+  // Weak pairwise scores make many indicators dominated by their unary; the fixing must give
+  // the plain graph's y, bound and persistencies (strictly dominated indicators take the same
+  // value in every optimum of the roof-dual LP, and the contracted graph has the same minimum
+  // cuts), and must pass the enumeration checks.
+  int some_fixed = 0, all_fixed = 0, partly_fixed = 0;
+  for (std::uint64_t seed = 0; seed < 200; ++seed) {
+    RandomEnergyParams p;
+    p.nodes = 2 + static_cast<int>(seed % 5);
+    p.labels = 1 + static_cast<int>((seed / 5) % 4);
+    if (p.nodes * p.labels > 16) p.nodes = 16 / p.labels;
+    p.pairwise_scale = seed % 4 == 0 ? 0.1 : seed % 4 == 1 ? 0.3 : seed % 4 == 2 ? 0.6 : 1.5;
+    const Energy e = random_energy(seed + 5000, p);
+    for (auto algorithm : {MaxFlowAlgorithm::boykov_kolmogorov, MaxFlowAlgorithm::push_relabel}) {
+      QpboParams with, without;
+      with.algorithm = without.algorithm = algorithm;
+      without.fix_dominated = false;
+      QpboSolver fixing(with), plain(without);
+      const Labeling a = fixing.solve(e), b = plain.solve(e);
+      SCOPED_TRACE("seed " + std::to_string(seed) + " " + to_string(algorithm));
+      EXPECT_EQ(plain.last_fixed(), 0);
+      EXPECT_NEAR(a.stats.bound, b.stats.bound, tolerance(b.stats.bound));
+      EXPECT_EQ(a.y, b.y);
+      EXPECT_EQ(a.persistent, b.persistent);
+      EXPECT_EQ(a.label, b.label);
+      EXPECT_EQ(a.stats.status, b.stats.status);
+      if (algorithm == MaxFlowAlgorithm::push_relabel) {
+        const long long V = static_cast<long long>(e.num_nodes) * e.num_labels;
+        some_fixed += fixing.last_fixed() > 0;
+        all_fixed += fixing.last_fixed() == V;
+        partly_fixed += fixing.last_fixed() > 0 && fixing.last_fixed() < V;
+      }
+      check_against_enumeration(e, algorithm, seed, true);
+    }
+  }
+  // Exercise all three cases: nothing, something and everything fixed before the flow.
+  EXPECT_GT(some_fixed, 100);
+  EXPECT_GT(all_fixed, 20);
+  EXPECT_GT(partly_fixed, 20);
+  EXPECT_LT(some_fixed, 200);
+}
+
+TEST(Qpbo, DominanceFixingCascades) {
+  // x0 has unary -5 against a pair term of -1: dominated to 0. With x0 gone, x1 has no pair
+  // term left and its unary 0.5 sets it to 1. Before x0 was fixed, x1 was not dominated.
+  Energy e(2, 1, {{0, 1}});
+  e.unary << -5.0, 0.5;
+  e.pair(0, 0, 0) = -1.0;
+  QpboSolver solver;
+  const Labeling r = solver.solve(e);
+  EXPECT_EQ(solver.last_fixed(), 2);
+  EXPECT_EQ(r.y(0, 0), 0.0);
+  EXPECT_EQ(r.y(1, 0), 1.0);
+  EXPECT_EQ(r.stats.status, SolveStatus::optimal);
+  EXPECT_NEAR(r.stats.bound, 0.5, 1e-12);
+  EXPECT_EQ(r.stats.iterations, 0);  // no flow graph was needed
+
+  // A fixed-to-1 indicator turns its pair terms into linear ones: x0 (unary 3, pair +1 with
+  // x1) is fixed to 1, then x1 sees unary -0.5 + 1 = 0.5 and no pair term, so it is 1 too.
+  Energy g(2, 1, {{0, 1}});
+  g.unary << 3.0, -0.5;
+  g.pair(0, 0, 0) = 1.0;
+  const Labeling s = solver.solve(g);
+  EXPECT_EQ(solver.last_fixed(), 2);
+  EXPECT_EQ(s.y(0, 0), 1.0);
+  EXPECT_EQ(s.y(1, 0), 1.0);
+  EXPECT_NEAR(s.stats.bound, 3.5, 1e-12);
 }
 
 TEST(Qpbo, SixNodesFourLabelsSparse) {
@@ -83,7 +157,9 @@ TEST(Qpbo, SixNodesFourLabelsSparse) {
   }
 }
 
-TEST(Qpbo, BothAlgorithmsGiveTheSameBound) {
+TEST(Qpbo, BothAlgorithmsGiveTheSameSolution) {
+  // The cut read is the one with the largest source side, unique among all minimum cuts, so
+  // y does not depend on the max-flow routine.
   for (std::uint64_t seed = 0; seed < 50; ++seed) {
     RandomEnergyParams p;
     p.nodes = 8;
@@ -93,6 +169,8 @@ TEST(Qpbo, BothAlgorithmsGiveTheSameBound) {
     const Labeling bk = solve_qpbo(e, {MaxFlowAlgorithm::boykov_kolmogorov});
     const Labeling pr = solve_qpbo(e, {MaxFlowAlgorithm::push_relabel});
     EXPECT_NEAR(bk.stats.bound, pr.stats.bound, tolerance(bk.stats.bound)) << seed;
+    EXPECT_EQ(bk.y, pr.y) << seed;
+    EXPECT_EQ(bk.persistent, pr.persistent) << seed;
   }
 }
 

@@ -20,6 +20,11 @@ struct QpboParams {
   /// Push-relabel measured 2-6x faster than Boykov-Kolmogorov on the Cornell home scenes and the
   /// synthetic scaling graphs (docs/results.md, "Inference").
   MaxFlowAlgorithm algorithm = MaxFlowAlgorithm::push_relabel;
+  /// Before the max-flow, fix every indicator whose linear score outweighs all its pair terms
+  /// (strict dominance, cascading; docs/inference.md). Such an indicator has the same value in
+  /// every optimum of the roof-dual LP, so y, the bound and the persistencies are those of the
+  /// plain graph (up to rounding); only the graph is smaller. false: the plain graph.
+  bool fix_dominated = true;
 };
 
 /// Solves the roof dual of max f(y) over y in {0,1}^{N x K} (no label constraint). Keeps its flow
@@ -52,6 +57,9 @@ class QpboSolver {
   /// Seconds the last solve() spent building the flow graph (posiform, arcs, CSR arrays and, for
   /// Boykov-Kolmogorov, the greedy start), out of its stats.seconds; for profiling.
   double last_build_seconds() const;
+  /// Indicators the last solve() fixed by dominance before the max-flow (0 when
+  /// QpboParams::fix_dominated is false).
+  long long last_fixed() const;
 
  private:
   struct Buffers;
