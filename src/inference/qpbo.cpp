@@ -78,20 +78,10 @@ std::int8_t dominated(const Buffers& b, Vertex v) {
   return kFree;
 }
 
+// b.neg, b.pos and b.remaining hold every indicator's sums and count over all terms.
 template <class Buffers>
 double fix_dominated(Buffers& b, Vertex V) {
   const std::size_t T = b.term_c.size();
-  b.neg.assign(V, 0.0);
-  b.pos.assign(V, 0.0);
-  b.remaining.assign(V, 0);
-  for (std::size_t t = 0; t < T; ++t) {
-    const double c = b.term_c[t];
-    const Vertex u = b.term_u[t], w = b.term_w[t];
-    (c < 0 ? b.neg : b.pos)[u] += c;
-    (c < 0 ? b.neg : b.pos)[w] += c;
-    ++b.remaining[u];
-    ++b.remaining[w];
-  }
   // Nothing dominated (typical for scores of one scale): no cascade, no incidence lists.
   bool any = false;
   for (Vertex v = 0; v < V && !any; ++v) any = dominated(b, v) != kFree;
@@ -160,17 +150,26 @@ Labeling QpboSolver::solve(const Energy& energy) {
   b.term_u.clear();
   b.term_w.clear();
   b.term_c.clear();
-  inference_detail::for_each_merged_pair(
-      energy, b.order, b.table, [&](int node_a, int node_b, const double* t) {
-        for (int l = 0; l < K; ++l)
-          for (int k = 0; k < K; ++k) {
-            const double c = -t[l * K + k];
-            if (c == 0.0) continue;
-            b.term_u.push_back(static_cast<Vertex>(node_a) * K + l);
-            b.term_w.push_back(static_cast<Vertex>(node_b) * K + k);
-            b.term_c.push_back(c);
-          }
-      });
+  b.neg.assign(V, 0.0);
+  b.pos.assign(V, 0.0);
+  b.remaining.assign(V, 0);
+  inference_detail::for_each_merged_pair(energy, b.order, b.table,
+                                         [&](int node_a, int node_b, const double* t) {
+                                           for (int l = 0; l < K; ++l)
+                                             for (int k = 0; k < K; ++k) {
+                                               const double c = -t[l * K + k];
+                                               if (c == 0.0) continue;
+                                               const Vertex u = static_cast<Vertex>(node_a) * K + l;
+                                               const Vertex w = static_cast<Vertex>(node_b) * K + k;
+                                               b.term_u.push_back(u);
+                                               b.term_w.push_back(w);
+                                               b.term_c.push_back(c);
+                                               (c < 0 ? b.neg : b.pos)[u] += c;
+                                               (c < 0 ? b.neg : b.pos)[w] += c;
+                                               ++b.remaining[u];
+                                               ++b.remaining[w];
+                                             }
+                                         });
   b.state.assign(V, kFree);
   b.fixed = 0;
   double constant = params_.fix_dominated ? fix_dominated(b, V) : 0.0;
@@ -190,28 +189,17 @@ Labeling QpboSolver::solve(const Energy& energy) {
   auto NX = [](Vertex f) { return 2 * f + 1; };
   auto& rowstart = b.graph.m_forward.m_rowstart;
   auto& column = b.graph.m_forward.m_column;
+  // Row sizes: one arc end per live pair term (b.remaining, kept up to date by the fixing) and
+  // one terminal arc (capacity 0 when the linear coefficient ends up 0) on x_f and ~x_f.
   rowstart.assign(num_vertices + 1, 0);
-  std::size_t M = 0;  // forward arcs
-  for (std::size_t t = 0; t < b.term_c.size(); ++t) {
-    const Vertex u = b.index[b.term_u[t]], w = b.index[b.term_w[t]];
-    if (u == kNoArc || w == kNoArc) continue;  // folded into the linear terms by the fixing
-    // Submodular (c < 0): c x_u x_w = c x_u + |c| x_u (1 - x_w).
-    if (b.term_c[t] < 0) b.linear[b.term_u[t]] += b.term_c[t];
-    ++rowstart[X(u) + 1];
-    ++rowstart[NX(u) + 1];
-    ++rowstart[X(w) + 1];
-    ++rowstart[NX(w) + 1];
-    M += 2;
-  }
+  std::size_t M = 2 * static_cast<std::size_t>(F);  // forward arcs
   for (Vertex v = 0; v < V; ++v) {
     const Vertex f = b.index[v];
-    if (f == kNoArc || b.linear[v] == 0.0) continue;
-    ++rowstart[X(f) + 1];
-    ++rowstart[NX(f) + 1];
-    ++rowstart[source + 1];
-    ++rowstart[sink + 1];
-    M += 2;
+    if (f == kNoArc) continue;
+    rowstart[X(f) + 1] = rowstart[NX(f) + 1] = static_cast<Vertex>(b.remaining[v]) + 1;
+    M += static_cast<std::size_t>(b.remaining[v]);  // two arcs per term, counted at both ends
   }
+  rowstart[source + 1] = rowstart[sink + 1] = F;
   for (Vertex v = 0; v < num_vertices; ++v) rowstart[v + 1] += rowstart[v];
   b.fill.assign(rowstart.begin(), rowstart.end() - 1);
   column.resize(2 * M);
@@ -230,9 +218,11 @@ Labeling QpboSolver::solve(const Energy& energy) {
   };
   for (std::size_t t = 0; t < b.term_c.size(); ++t) {
     const Vertex u = b.index[b.term_u[t]], w = b.index[b.term_w[t]];
-    if (u == kNoArc || w == kNoArc) continue;
-    const double c = b.term_c[t];  // E gets c * x_u * x_w
+    if (u == kNoArc || w == kNoArc) continue;  // folded into the linear terms by the fixing
+    const double c = b.term_c[t];              // E gets c * x_u * x_w
     if (c < 0) {
+      // Submodular: c x_u x_w = c x_u + |c| x_u (1 - x_w).
+      b.linear[b.term_u[t]] += c;
       arc(X(w), X(u), -0.5 * c);  // |c| x_u ~x_w
       arc(NX(u), NX(w), -0.5 * c);
     } else {
@@ -252,6 +242,9 @@ Labeling QpboSolver::solve(const Energy& energy) {
       constant += a;  // a x_v = a + |a| (1 - x_v)
       arc(source, NX(f), -0.5 * a);
       arc(X(f), sink, -0.5 * a);
+    } else {
+      arc(source, X(f), 0.0);  // fills the reserved slots
+      arc(NX(f), sink, 0.0);
     }
   }
 
