@@ -143,6 +143,21 @@ void BM_HomeQpbo(benchmark::State& state) {
   report_qpbo(state, r, e, solver);
 }
 
+// The baseline of the dominance pre-fixing, in the same binary: push-relabel on the plain graph
+// (QpboParams::fix_dominated = false). Args: scene, weights.
+void BM_HomeQpboPlain(benchmark::State& state) {
+  const Energy& e = home_energies(static_cast<int>(state.range(1)))[state.range(0)];
+  QpboParams params;
+  params.fix_dominated = false;
+  QpboSolver solver(params);
+  Labeling r = solver.solve(e);
+  for (auto _ : state) {
+    r = solver.solve(e);
+    benchmark::DoNotOptimize(r.label.data());
+  }
+  report_qpbo(state, r, e, solver);
+}
+
 // Args: scene, weights.
 void BM_HomeExact(benchmark::State& state) {
   const Energy& e = home_energies(static_cast<int>(state.range(1)))[state.range(0)];
@@ -303,6 +318,10 @@ void register_all() {
             ->Args({alg, s, w})
             ->Unit(benchmark::kMillisecond);
     for (int s = 0; s < scenes; ++s)
+      benchmark::RegisterBenchmark(name("BM_HomeQpboPlain", w).c_str(), BM_HomeQpboPlain)
+          ->Args({s, w})
+          ->Unit(benchmark::kMillisecond);
+    for (int s = 0; s < scenes; ++s)
       benchmark::RegisterBenchmark(name("BM_HomeExact", w).c_str(), BM_HomeExact)
           ->Args({s, w})
           ->Unit(benchmark::kMillisecond);
@@ -328,7 +347,7 @@ void register_all() {
           ->Args({s, w})
           ->Iterations(1)
           ->Unit(benchmark::kSecond);
-    benchmark::RegisterBenchmark(name("BM_HomeMipVsExactSummary", w).c_str(),
+    benchmark::RegisterBenchmark((name("BM_HomeMipVsExact", w) + "Summary").c_str(),
                                  BM_HomeMipVsExactSummary)
         ->Arg(w)
         ->Iterations(1);

@@ -17,8 +17,9 @@ enum class MaxFlowAlgorithm { boykov_kolmogorov, push_relabel };
 const char* to_string(MaxFlowAlgorithm algorithm);
 
 struct QpboParams {
-  /// Push-relabel measured 2-6x faster than Boykov-Kolmogorov on the Cornell home scenes and the
-  /// synthetic scaling graphs (docs/results.md, "Inference").
+  /// Push-relabel (first phase, after a greedy start) measured 3-5x faster than Boykov-Kolmogorov
+  /// on the random-model home scenes and scaling graphs; on a trained model's energies almost
+  /// nothing is left for the flow and both take the same time (docs/results.md, "Inference").
   MaxFlowAlgorithm algorithm = MaxFlowAlgorithm::push_relabel;
   /// Before the max-flow, fix every indicator whose linear score outweighs all its pair terms
   /// (strict dominance, cascading; docs/inference.md). Such an indicator has the same value in
@@ -32,7 +33,8 @@ struct QpboParams {
 /// inference) does not reallocate. Not thread safe: use one solver per thread.
 ///
 /// The returned Labeling has
-///  - y in {0, 0.5, 1}: an optimal solution of the roof-dual LP (half-integral);
+///  - y in {0, 0.5, 1}: an optimal solution of the roof-dual LP (half-integral), read from the
+///    minimum cut with the largest source side, so the same for both max-flow routines;
 ///  - persistent[i*K+k] = 1 where y_ik is integral: by weak persistency, some optimum of the
 ///    unconstrained problem agrees with ALL the integral entries at once;
 ///  - stats.bound = the roof-dual value, an upper bound on max f in mode `any` (hence also in the
@@ -42,7 +44,8 @@ struct QpboParams {
 ///  - label = round_to_one_label(result, energy), and stats.objective = f(label), the score of that
 ///    feasible one-label point (a lower bound on the one-label optimum);
 ///  - stats.status = optimal when every y is integral (then y is an optimum of mode `any`), else
-///    relaxed; stats.iterations = number of flow-graph arcs.
+///    relaxed; stats.iterations = number of flow-graph arcs (reverse arcs included) after the
+///    dominance pre-fixing, 0 when every indicator was fixed.
 class QpboSolver {
  public:
   explicit QpboSolver(QpboParams params = {});
