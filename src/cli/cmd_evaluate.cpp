@@ -38,6 +38,7 @@ struct CommonOptions {
   int assoc_edge_columns = -1;
   int cache_size = 8;
   double edge_scale = 1.0;
+  int fold_threads = 2;
   std::string oracle = "qpbo";
   double oracle_time_limit = 2.0;
   long long oracle_max_nodes = 0;
@@ -118,6 +119,8 @@ ExperimentParams to_params(const CommonOptions& o) {
   p.oracle_max_nodes = o.oracle_max_nodes;
   if (o.edge_scale < 0.0) throw InvalidArgument("--edge-scale must be at least 0");
   p.edge_scale = o.edge_scale;
+  if (o.fold_threads < 1) throw InvalidArgument("--fold-threads must be at least 1");
+  p.fold_threads = o.fold_threads;
   p.cache_passes = o.cache_passes;
   p.train.epsilon = o.epsilon;
   p.train.threads = std::max(1, o.threads);
@@ -196,6 +199,7 @@ void run_evaluate(const CommonOptions& o, int folds, int max_folds, const std::s
                          {"iterations", f.iterations},
                          {"converged", f.converged},
                          {"train_seconds", f.train_seconds},
+                         {"fit_seconds", f.fit_seconds},
                          {"test_scenes", f.scenes},
                          {"optimal_scenes", f.optimal},
                          {"micro_precision", f.metrics.micro_precision},
@@ -230,6 +234,7 @@ const Registration kEvaluate{
       add_common(cmd, *o);
       cmd->add_option("--folds", *folds, "number of folds (the published ones when they match)");
       cmd->add_option("--max-folds", *max_folds, "run only the first N folds");
+
       cmd->add_option("--inference", *inference, "test-time inference: qpbo, mip or exact");
       cmd->add_option("--mip-time-limit", *mip_limit, "seconds per scene for the MIP");
       cmd->add_flag("--json", *json, "one JSON object on stdout");

@@ -380,7 +380,10 @@ ExperimentReport run_experiment(const SegmentDataset& dataset, const ExperimentP
     } else {
       fr.C = params.C > 0.0 ? params.C : select_C(dataset, fold.train, params, &fr.c_scores);
       TrainResult rec;
+      const auto fit_start = std::chrono::steady_clock::now();
       model = train_on(dataset, fold.train, params, fr.C, &rec);
+      fr.fit_seconds =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - fit_start).count();
       fr.iterations = static_cast<int>(rec.history.size());
       fr.converged = rec.converged;
     }

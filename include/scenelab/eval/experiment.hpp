@@ -62,7 +62,8 @@ struct FoldReport {
   int fold = 0;
   double C = 0.0;
   std::vector<std::pair<double, double>> c_scores;  ///< (C, inner-CV accuracy)
-  double train_seconds = 0.0;
+  double train_seconds = 0.0;                       ///< C selection plus the final training
+  double fit_seconds = 0.0;                         ///< the final training at the chosen C alone
   int iterations = 0;
   bool converged = false;
   Metrics metrics;       ///< with params.inference
