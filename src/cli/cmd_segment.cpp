@@ -1,6 +1,7 @@
-// `scenelab segment SCENE --out SCENE [--json]`: region-growing segmentation and the segment
-// graph of a scene bundle or a plain PCD/PLY file; writes the scene with a segment id per point
-// (a bundle, or a PCD when --out ends in .pcd) and reports points, segments, edges and seconds.
+// `scenelab segment SCENE --out SCENE [--json] [--method auto|points|voxels]`: region-growing
+// segmentation and the segment graph of a scene bundle or a plain PCD/PLY file; writes the scene
+// with a segment id per point (a bundle, or a PCD when --out ends in .pcd) and reports points,
+// segments, edges and seconds.
 #include <chrono>
 #include <filesystem>
 #include <iostream>
@@ -27,7 +28,17 @@ struct SegmentOptions {
   double normal_angle_deg = SegmentationParams{}.normal_angle_deg;
   int min_segment_size = SegmentationParams{}.min_segment_size;
   std::uint64_t seed = 0;
+  std::string method = "auto";  // auto | points | voxels
+  double voxel_size = SegmentationParams{}.voxel_size;
+  int voxel_min_segment_size = SegmentationParams{}.voxel_min_segment_size;
 };
+
+GrowthMethod parse_method(const std::string& m) {
+  if (m == "auto") return GrowthMethod::automatic;
+  if (m == "points") return GrowthMethod::points;
+  if (m == "voxels") return GrowthMethod::voxels;
+  throw InvalidArgument("must be auto, points or voxels, not '" + m + "'", "--method");
+}
 
 bool ends_with_pcd(const std::string& path) {
   std::string ext = fs::path(path).extension().string();
@@ -47,6 +58,9 @@ void run(const SegmentOptions& o) {
   params.normal_angle_deg = o.normal_angle_deg;
   params.min_segment_size = o.min_segment_size;
   params.seed = o.seed;
+  params.method = parse_method(o.method);
+  params.voxel_size = o.voxel_size;
+  params.voxel_min_segment_size = o.voxel_min_segment_size;
   SegmentGraphParams graph_params;
   graph_params.context_range =
       o.context_range > 0.0 ? o.context_range : default_context_range(scene.kind);
@@ -71,6 +85,8 @@ void run(const SegmentOptions& o) {
   j["seconds"] = seconds;
   j["context_range"] = graph_params.context_range;
   j["organized_path"] = seg.organized_path;
+  j["method"] = to_string(seg.method);
+  j["voxels"] = seg.voxels;
   j["merged_points"] = seg.merged_points;
   j["dropped_points"] = seg.dropped_points;
   j["out"] = o.output;
@@ -102,6 +118,12 @@ const Registration kSegment{
       cmd->add_option("--normal-angle", o->normal_angle_deg, "degrees");
       cmd->add_option("--min-segment-size", o->min_segment_size, "points");
       cmd->add_option("--seed", o->seed, "seed of the random seed order");
+      cmd->add_option("--method", o->method,
+                      "auto (default: points on organized single-view frames, voxels on fused "
+                      "or unorganized clouds), points (the paper's rule) or voxels");
+      cmd->add_option("--voxel-size", o->voxel_size, "metres (voxels method)");
+      cmd->add_option("--voxel-min-segment-size", o->voxel_min_segment_size,
+                      "points (voxels method)");
       cmd->callback([o] { run(*o); });
     }};
 

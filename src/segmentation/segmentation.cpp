@@ -10,33 +10,17 @@
 #include <numeric>
 #include <thread>
 
+#include "parallel_for.hpp"
 #include "voxel_grid.hpp"
+#include "voxel_growth.hpp"
 
 namespace scenelab {
 namespace {
 
+using detail::parallel_for;
 using detail::VoxelGrid;
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
-
-/// Runs f(begin, end) over [0, n) split into `threads` contiguous chunks of at least `grain`.
-template <class F>
-void parallel_for(std::size_t n, int threads, std::size_t grain, F&& f) {
-  const std::size_t t = std::max<std::size_t>(
-      1, std::min<std::size_t>(static_cast<std::size_t>(threads), n / grain + 1));
-  if (t == 1) {
-    f(std::size_t{0}, n);
-    return;
-  }
-  std::vector<std::thread> pool;
-  const std::size_t chunk = (n + t - 1) / t;
-  for (std::size_t k = 1; k < t; ++k) {
-    const std::size_t b = std::min(n, k * chunk), e = std::min(n, (k + 1) * chunk);
-    pool.emplace_back([&f, b, e] { f(b, e); });
-  }
-  f(std::size_t{0}, std::min(n, chunk));
-  for (auto& th : pool) th.join();
-}
 
 std::uint64_t splitmix64(std::uint64_t& state) {
   std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
@@ -366,6 +350,41 @@ Grown grow_organized(const Scene& scene, const PointFrame& f,
 
 // ---- small segments and numbering ------------------------------------------------------------
 
+/// Final ids: the ranks in use, numbered by decreasing size (ties by first point).
+void number_segments(const PointFrame& f, const std::vector<std::int32_t>& label, std::size_t ranks,
+                     Segmentation& out) {
+  const std::size_t n = label.size();
+  // Number by decreasing size, ties by first point.
+  std::vector<int> count(ranks, 0);
+  std::vector<std::uint32_t> first(ranks, std::numeric_limits<std::uint32_t>::max());
+  for (std::uint32_t p : f.valid) {
+    const std::int32_t l = label[p];
+    if (l == kNone) continue;
+    ++count[static_cast<std::size_t>(l)];
+    first[static_cast<std::size_t>(l)] = std::min(first[static_cast<std::size_t>(l)], p);
+  }
+  std::vector<std::int32_t> used;
+  for (std::size_t r = 0; r < ranks; ++r)
+    if (count[r] > 0) used.push_back(static_cast<std::int32_t>(r));
+  std::sort(used.begin(), used.end(), [&](std::int32_t a, std::int32_t b) {
+    if (count[static_cast<std::size_t>(a)] != count[static_cast<std::size_t>(b)])
+      return count[static_cast<std::size_t>(a)] > count[static_cast<std::size_t>(b)];
+    return first[static_cast<std::size_t>(a)] < first[static_cast<std::size_t>(b)];
+  });
+  std::vector<std::int32_t> new_id(ranks, kNone);
+  out.num_segments = static_cast<int>(used.size());
+  out.segment_size.resize(used.size());
+  out.growth_rank.resize(used.size());
+  for (std::size_t k = 0; k < used.size(); ++k) {
+    new_id[static_cast<std::size_t>(used[k])] = static_cast<std::int32_t>(k);
+    out.segment_size[k] = count[static_cast<std::size_t>(used[k])];
+    out.growth_rank[k] = used[k];
+  }
+  out.segment.assign(n, kNone);
+  for (std::uint32_t p : f.valid)
+    if (label[p] != kNone) out.segment[p] = new_id[static_cast<std::size_t>(label[p])];
+}
+
 void finish(const Scene& scene, const PointFrame& f, const SegmentationParams& params, Grown& g,
             Segmentation& out) {
   const std::size_t n = scene.size();
@@ -458,38 +477,9 @@ void finish(const Scene& scene, const PointFrame& f, const SegmentationParams& p
     else
       ++dropped;
   }
-  // Number by decreasing size, ties by first point.
-  const std::size_t ranks = g.size.size();
-  std::vector<int> count(ranks, 0);
-  std::vector<std::uint32_t> first(ranks, std::numeric_limits<std::uint32_t>::max());
-  for (std::uint32_t p : f.valid) {
-    const std::int32_t l = label[p];
-    if (l == kNone) continue;
-    ++count[static_cast<std::size_t>(l)];
-    first[static_cast<std::size_t>(l)] = std::min(first[static_cast<std::size_t>(l)], p);
-  }
-  std::vector<std::int32_t> used;
-  for (std::size_t r = 0; r < ranks; ++r)
-    if (count[r] > 0) used.push_back(static_cast<std::int32_t>(r));
-  std::sort(used.begin(), used.end(), [&](std::int32_t a, std::int32_t b) {
-    if (count[static_cast<std::size_t>(a)] != count[static_cast<std::size_t>(b)])
-      return count[static_cast<std::size_t>(a)] > count[static_cast<std::size_t>(b)];
-    return first[static_cast<std::size_t>(a)] < first[static_cast<std::size_t>(b)];
-  });
-  std::vector<std::int32_t> new_id(ranks, kNone);
-  out.num_segments = static_cast<int>(used.size());
-  out.segment_size.resize(used.size());
-  out.growth_rank.resize(used.size());
-  for (std::size_t k = 0; k < used.size(); ++k) {
-    new_id[static_cast<std::size_t>(used[k])] = static_cast<std::int32_t>(k);
-    out.segment_size[k] = count[static_cast<std::size_t>(used[k])];
-    out.growth_rank[k] = used[k];
-  }
-  out.segment.assign(n, kNone);
-  for (std::uint32_t p : f.valid)
-    if (label[p] != kNone) out.segment[p] = new_id[static_cast<std::size_t>(label[p])];
   out.merged_points = merged;
   out.dropped_points = dropped;
+  number_segments(f, label, g.size.size(), out);
 }
 
 void check_input(const Scene& scene, const SegmentationParams& params, const PointFrame& f) {
@@ -521,6 +511,13 @@ void estimate_normals(const Scene& scene, const SegmentationParams& params,
   validate(params);
   const PointFrame f = prepare(scene);
   check_input(scene, params, f);
+  if (resolve_method(scene, params) == GrowthMethod::voxels) {
+    const Eigen::Vector3f nan3(kNaN, kNaN, kNaN);
+    normal.assign(scene.size(), nan3);
+    curvature.assign(scene.size(), kNaN);
+    detail::grow_voxels(scene, f.valid, f.camera, f.depth, params, false, normal, curvature);
+    return;
+  }
   const bool organized = params.use_organized_fast_path && is_organized_single_view(scene);
   normals_for(scene, f, params, organized, normal, curvature);
 }
@@ -532,6 +529,19 @@ Segmentation segment_scene(const Scene& scene, const SegmentationParams& params)
   check_input(scene, params, f);
   Segmentation out;
   out.valid_points = f.valid.size();
+  out.method = resolve_method(scene, params);
+  if (out.method == GrowthMethod::voxels) {
+    const Eigen::Vector3f nan3(kNaN, kNaN, kNaN);
+    out.normal.assign(scene.size(), nan3);
+    out.curvature.assign(scene.size(), kNaN);
+    detail::VoxelGrowth g = detail::grow_voxels(scene, f.valid, f.camera, f.depth, params, true,
+                                                out.normal, out.curvature);
+    out.voxels = g.voxels;
+    out.merged_points = g.merged_points;
+    out.dropped_points = g.dropped_points;
+    number_segments(f, g.rank, static_cast<std::size_t>(g.num_ranks), out);
+    return out;
+  }
   out.organized_path = params.use_organized_fast_path && is_organized_single_view(scene);
   normals_for(scene, f, params, out.organized_path, out.normal, out.curvature);
   const std::vector<std::uint32_t> seeds = seed_order(f, out.curvature, params);

@@ -37,7 +37,7 @@ Scene small_frame(double noise = 0.001) {
 /// The synthetic frames here are 4 to 16 times coarser than a Kinect's 640 x 480, so the
 /// thresholds tied to pixel spacing are scaled: a wider distance factor, a smaller window.
 SegmentationParams low_res() {
-  SegmentationParams prm;
+  SegmentationParams prm = SegmentationParams::paper();  // the per-point rule on every cloud
   prm.distance_factor = 0.04;
   prm.organized_normal_window = 2;
   prm.normal_radius_factor = 0.06;

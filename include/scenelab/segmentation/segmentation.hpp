@@ -1,6 +1,8 @@
 // Over-segmentation of a Scene by region growing, as in the paper's section "Segmentation" and
 // its authors' code: PCA normals oriented towards each point's camera, then segments grown from
 // seeds in a random (seeded) order through neighbours that are close and have similar normals.
+// Fused multi-view clouds get a voxel variant of the same growth plus a merge pass (the defaults
+// choose it automatically; docs/segmentation.md).
 #pragma once
 
 #include <Eigen/Core>
@@ -43,11 +45,35 @@ enum class SeedOrder {
   lowest_curvature,  ///< flattest points first (as pcl::RegionGrowing), ties by point index
 };
 
+/// Which region growing segment_scene runs.
+enum class GrowthMethod {
+  /// points on organized single-view frames (the paper's rule, image fast path), voxels on every
+  /// other cloud (fused, multi-view or unorganized).
+  automatic,
+  /// The paper's per-point rule everywhere (the general 3D path on clouds that are not organized
+  /// single-view frames, unless use_organized_fast_path applies).
+  points,
+  /// The fused-scene variant: the points are grouped into voxels of voxel_size; normals by PCA over
+  /// the voxel centroids within a depth-scaled radius; region growing over 26-adjacent voxels with
+  /// a
+  /// normal test against the neighbour (voxel_local_angle_deg, the paper's smoothness rule) and
+  /// against the segment's own plane fit (voxel_region_angle_deg), and a step test (distance along
+  /// the normal below the noise-scaled tolerance tau(d)); then adjacent segments with compatible
+  /// planes and a step-free border are merged, and segments below voxel_min_segment_size points are
+  /// absorbed into their neighbours (small_segment_policy). Every point takes its voxel's segment.
+  voxels,
+};
+
 const char* to_string(SmallSegmentPolicy policy);
 const char* to_string(SeedOrder order);
+const char* to_string(GrowthMethod method);
 
-/// Region-growing parameters; the defaults are the paper's and its authors' code.
+/// Region-growing parameters. The point-rule fields default to the paper's and its authors' code
+/// (used on organized frames); the voxel_* fields to the fused-scene settings, which the default
+/// `method` (automatic) applies to fused / unorganized clouds.
 struct SegmentationParams {
+  /// automatic (default): organized single-view frames -> points, any other cloud -> voxels.
+  GrowthMethod method = GrowthMethod::automatic;
   /// A candidate point q joins when it is within distance_factor * d(q) of the segment point p
   /// it is reached from, d(q) being q's distance from its camera. 0.01 as the authors' code; the
   /// paper's text says 0.1 (set 0.1 for that).
@@ -83,6 +109,59 @@ struct SegmentationParams {
   bool use_organized_fast_path = true;
   /// Threads for normal estimation (the growth itself is sequential).
   int threads = 2;
+
+  // ---- the voxel (fused-scene) method; see GrowthMethod::voxels -------------------------------
+  /// Voxel edge, metres. The growth, normals and merge work on voxel centroids; labels go back
+  /// to every point of the voxel.
+  double voxel_size = 0.015;
+  /// Normal support: the voxel centroids within max(voxel_normal_min_radius,
+  /// voxel_normal_radius_factor * d) of the voxel, d its mean camera distance (the Kinect's depth
+  /// noise grows as d^2, so far surfaces need a wider support).
+  double voxel_normal_radius_factor = 0.03;
+  double voxel_normal_min_radius = 0.03;
+  /// Step tolerance tau(d) = voxel_step_base + voxel_step_per_d2 * d^2 (metres): a neighbour q
+  /// of p joins only when both |n_p . (q - p)| and |n_q . (q - p)| are below tau(d_q); a merge
+  /// needs the mean step across the shared border below tau.
+  double voxel_step_base = 0.006;
+  double voxel_step_per_d2 = 0.002;
+  /// Smoothness between neighbouring voxels (the paper's rule, on voxel normals).
+  double voxel_local_angle_deg = 15.0;
+  /// Angle between a joining voxel's normal and the growing segment's plane fit: stops segments
+  /// from creeping around creases through the gradual normal change of the PCA support.
+  double voxel_region_angle_deg = 25.0;
+  /// Adjacent segments merge when their plane fits are within this angle and the border between
+  /// them is smooth (voxel_local_angle_deg) and step-free (tau).
+  double voxel_merge_angle_deg = 10.0;
+  /// Segments with fewer points are handled by small_segment_policy, at voxel level: their voxels
+  /// take, round by round from the border inward, the segment of the adjacent settled voxel with
+  /// the most similar normal (merge_then_*), or are dropped (drop).
+  int voxel_min_segment_size = 1000;
+  /// Absorption of small segments' voxels, first pass: a voxel joins an adjacent large segment only
+  /// when |n_S . (x - x_t)| / tau(d) + |colour - colour_t| / voxel_colour_distance is below this
+  /// (it lies on the segment's plane and has its colour); what is left forms clusters, clusters of
+  /// voxel_min_segment_size points become segments, the rest is absorbed whatever the score.
+  double voxel_absorb_score = 2.0;
+  /// Colour tests (clouds with RGB; 0 turns a test off), Euclidean distances of mean voxel RGB
+  /// (0..255): a neighbour joins only when its colour is within voxel_colour_distance of the
+  /// voxel it is reached from and within voxel_region_colour_distance of the segment's mean
+  /// colour; a merge needs the two segments' mean colours within voxel_region_colour_distance.
+  /// Not in the paper (as pcl::RegionGrowingRGB): it separates flat things on flat things
+  /// (posters, boards and doors on walls; papers on desks) whose relief is below the noise.
+  double voxel_colour_distance = 20.0;
+  double voxel_region_colour_distance = 45.0;
+
+  /// The paper's rule everywhere (method points): the defaults above without the voxel method.
+  static SegmentationParams paper() {
+    SegmentationParams p;
+    p.method = GrowthMethod::points;
+    return p;
+  }
+  /// The fused-scene settings (method voxels), whatever the cloud.
+  static SegmentationParams fused_scene() {
+    SegmentationParams p;
+    p.method = GrowthMethod::voxels;
+    return p;
+  }
 };
 
 /// Throws InvalidArgument naming the field when a parameter is out of range.
@@ -99,6 +178,8 @@ struct Segmentation {
   std::size_t merged_points = 0;        ///< points of small segments merged into large ones
   std::size_t dropped_points = 0;       ///< valid points left without a segment (kNone)
   bool organized_path = false;          ///< the image-neighbourhood fast path was used
+  GrowthMethod method = GrowthMethod::points;  ///< the method that ran (never automatic)
+  std::size_t voxels = 0;                      ///< voxel method: occupied voxels
   /// Per segment: the rank at which region growing created it (0 first). Segments that were
   /// kept although small keep their rank; used by tests of the growth rule.
   std::vector<int> growth_rank;
@@ -113,8 +194,12 @@ Eigen::Vector3d camera_of_point(const Scene& scene, std::size_t p);
 /// the same view (points with view kNone aside), or there are no per-point views.
 bool is_organized_single_view(const Scene& scene);
 
+/// The method segment_scene runs for this scene and params (points or voxels).
+GrowthMethod resolve_method(const Scene& scene, const SegmentationParams& params);
+
 /// Normals and curvature only (the same estimator segment_scene uses): organized single-view
-/// frames by an image window, other clouds by k nearest neighbours. NaN for invalid points.
+/// frames by an image window, other clouds by a ball of neighbours (points) or the voxel
+/// centroids' PCA (voxels; every point gets its voxel's normal). NaN for invalid points.
 void estimate_normals(const Scene& scene, const SegmentationParams& params,
                       std::vector<Eigen::Vector3f>& normal, std::vector<float>& curvature);
 

@@ -29,6 +29,18 @@ inline const char* to_string(SeedOrder order) {
   return "?";
 }
 
+inline const char* to_string(GrowthMethod method) {
+  switch (method) {
+    case GrowthMethod::automatic:
+      return "automatic";
+    case GrowthMethod::points:
+      return "points";
+    case GrowthMethod::voxels:
+      return "voxels";
+  }
+  return "?";
+}
+
 inline void validate(const SegmentationParams& params) {
   auto fail = [](const std::string& field, const std::string& why) {
     throw InvalidArgument(why, "SegmentationParams::" + field);
@@ -50,6 +62,37 @@ inline void validate(const SegmentationParams& params) {
   if (!(params.normal_depth_gate > 0.0) || !std::isfinite(params.normal_depth_gate))
     fail("normal_depth_gate", "must be finite and > 0");
   if (params.threads < 1) fail("threads", "must be at least 1");
+  auto positive = [&](double v, const char* field) {
+    if (!(v > 0.0) || !std::isfinite(v)) fail(field, "must be finite and > 0");
+  };
+  auto angle = [&](double v, const char* field) {
+    if (!(v > 0.0) || !(v <= 180.0)) fail(field, "must be in (0, 180]");
+  };
+  positive(params.voxel_size, "voxel_size");
+  positive(params.voxel_normal_radius_factor, "voxel_normal_radius_factor");
+  positive(params.voxel_normal_min_radius, "voxel_normal_min_radius");
+  if (!(params.voxel_step_base >= 0.0) || !std::isfinite(params.voxel_step_base))
+    fail("voxel_step_base", "must be finite and >= 0");
+  if (!(params.voxel_step_per_d2 >= 0.0) || !std::isfinite(params.voxel_step_per_d2))
+    fail("voxel_step_per_d2", "must be finite and >= 0");
+  if (!(params.voxel_step_base + params.voxel_step_per_d2 > 0.0))
+    fail("voxel_step_base", "voxel_step_base + voxel_step_per_d2 must be > 0");
+  angle(params.voxel_local_angle_deg, "voxel_local_angle_deg");
+  angle(params.voxel_region_angle_deg, "voxel_region_angle_deg");
+  if (!(params.voxel_merge_angle_deg >= 0.0) || !(params.voxel_merge_angle_deg <= 180.0))
+    fail("voxel_merge_angle_deg", "must be in [0, 180] (0: no merge pass)");
+  if (!(params.voxel_colour_distance >= 0.0) || !std::isfinite(params.voxel_colour_distance))
+    fail("voxel_colour_distance", "must be finite and >= 0 (0: off)");
+  if (!(params.voxel_region_colour_distance >= 0.0) ||
+      !std::isfinite(params.voxel_region_colour_distance))
+    fail("voxel_region_colour_distance", "must be finite and >= 0 (0: off)");
+  if (!(params.voxel_absorb_score >= 0.0)) fail("voxel_absorb_score", "must be >= 0");
+  if (params.voxel_min_segment_size < 1) fail("voxel_min_segment_size", "must be at least 1");
+}
+
+inline GrowthMethod resolve_method(const Scene& scene, const SegmentationParams& params) {
+  if (params.method != GrowthMethod::automatic) return params.method;
+  return is_organized_single_view(scene) ? GrowthMethod::points : GrowthMethod::voxels;
 }
 
 inline Eigen::Vector3d camera_of_point(const Scene& scene, std::size_t p) {

@@ -1,0 +1,540 @@
+// The voxel (fused-scene) method of segment_scene, GrowthMethod::voxels (docs/segmentation.md):
+// points -> voxels (centroid, mean camera distance and direction) -> PCA normals over the voxel
+// centroids in a depth-scaled ball -> region growing over 26-adjacent voxels (flattest seeds first)
+// -> merge pass over adjacent segments -> small-segment policy -> labels back to the points.
+#include "voxel_growth.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <unordered_map>
+
+#include "parallel_for.hpp"
+#include "voxel_grid.hpp"
+
+namespace scenelab::detail {
+namespace {
+
+/// Voxels of the valid points: voxel c is cell c of the point grid.
+struct Voxels {
+  std::vector<Eigen::Vector3f> centroid;
+  std::vector<int> count;
+  std::vector<float> depth;                ///< mean distance of the voxel's points to their cameras
+  std::vector<Eigen::Vector3f> to_camera;  ///< sum of the unit vectors towards the cameras
+  std::vector<Eigen::Vector3f> colour;     ///< mean RGB (0..255); empty without RGB
+  std::vector<Eigen::Vector3f> normal;
+  std::vector<float> curvature;
+  std::vector<std::uint32_t> nb_begin;  ///< adjacency (26-neighbourhood), CSR
+  std::vector<std::uint32_t> nb;
+  std::size_t size() const { return centroid.size(); }
+};
+
+void build_voxels(const Scene& scene, const std::vector<std::uint32_t>& valid,
+                  const std::vector<Eigen::Vector3f>& camera, const std::vector<float>& depth,
+                  const SegmentationParams& params, VoxelGrid& grid, Voxels& vx) {
+  grid.build(scene.xyz, valid, static_cast<float>(params.voxel_size));
+  const std::size_t nv = grid.num_cells();
+  vx.centroid.resize(nv);
+  vx.count.resize(nv);
+  vx.depth.resize(nv);
+  vx.to_camera.resize(nv);
+  const bool rgb = scene.has_rgb();
+  if (rgb) vx.colour.resize(nv);
+  constexpr int kSlots = 26;
+  std::vector<std::uint32_t> slots(nv * kSlots);
+  std::vector<std::uint8_t> used(nv, 0);
+  parallel_for(nv, params.threads, 4096, [&](std::size_t b, std::size_t e) {
+    for (std::size_t c = b; c < e; ++c) {
+      const auto cell = static_cast<std::uint32_t>(c);
+      const std::uint32_t kb = grid.cell_begin(cell), ke = grid.cell_end(cell);
+      const Eigen::Vector3d ref = grid.position(kb).cast<double>();
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      Eigen::Vector3f dir = Eigen::Vector3f::Zero();
+      double dsum = 0.0;
+      Eigen::Vector3f csum = Eigen::Vector3f::Zero();
+      for (std::uint32_t k = kb; k < ke; ++k) {
+        const std::uint32_t o = grid.original(k);
+        if (rgb) csum += Eigen::Vector3f(scene.rgb[o][0], scene.rgb[o][1], scene.rgb[o][2]);
+        sum += grid.position(k).cast<double>() - ref;
+        dsum += depth[o];
+        const Eigen::Vector3f to = camera[o] - scene.xyz[o];
+        const float len = to.norm();
+        if (len > 0.0f) dir += to / len;
+      }
+      const double m = static_cast<double>(ke - kb);
+      vx.centroid[c] = (ref + sum / m).cast<float>();
+      vx.count[c] = static_cast<int>(ke - kb);
+      vx.depth[c] = static_cast<float>(dsum / m);
+      vx.to_camera[c] = dir;
+      if (rgb) vx.colour[c] = csum / static_cast<float>(m);
+      const Eigen::Vector3f& any = grid.position(kb);
+      const std::int64_t ix = grid.coord(any.x()), iy = grid.coord(any.y()),
+                         iz = grid.coord(any.z());
+      std::uint8_t k = 0;
+      for (int dx = -1; dx <= 1; ++dx)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dz = -1; dz <= 1; ++dz) {
+            if (dx == 0 && dy == 0 && dz == 0) continue;
+            const std::int64_t t = grid.find(ix + dx, iy + dy, iz + dz);
+            if (t >= 0) slots[c * kSlots + k++] = static_cast<std::uint32_t>(t);
+          }
+      used[c] = k;
+    }
+  });
+  vx.nb_begin.assign(nv + 1, 0);
+  for (std::size_t c = 0; c < nv; ++c) vx.nb_begin[c + 1] = vx.nb_begin[c] + used[c];
+  vx.nb.resize(vx.nb_begin[nv]);
+  for (std::size_t c = 0; c < nv; ++c)
+    std::copy_n(slots.begin() + static_cast<std::ptrdiff_t>(c * kSlots), used[c],
+                vx.nb.begin() + vx.nb_begin[c]);
+}
+
+/// Smallest eigenvector (oriented along `towards`), lambda_min / sum and lambda_min of the
+/// covariance of m points given by s1 = sum(x), s2 = sum(x x^T) (x relative to any origin).
+struct PlaneFit {
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  double curvature = 1.0;
+  double lambda_min = 0.0;
+  bool ok = false;
+};
+
+PlaneFit fit_plane(const Eigen::Vector3d& s1, const Eigen::Matrix3d& s2, double m,
+                   const Eigen::Vector3d& towards) {
+  PlaneFit f;
+  if (m < 3.0) return f;
+  f.mean = s1 / m;
+  const Eigen::Matrix3d cov = s2 / m - f.mean * f.mean.transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
+  solver.computeDirect(cov);
+  const Eigen::Vector3d ev = solver.eigenvalues().cwiseMax(0.0);
+  Eigen::Vector3d n = solver.eigenvectors().col(0);
+  if (!n.allFinite() || n.squaredNorm() < 0.5) return f;
+  n.normalize();
+  if (n.dot(towards) < 0.0) n = -n;
+  f.normal = n;
+  const double sum = ev.sum();
+  f.curvature = sum > 0.0 ? ev[0] / sum : 0.0;
+  f.lambda_min = ev[0];
+  f.ok = true;
+  return f;
+}
+
+void voxel_normals(const SegmentationParams& params, Voxels& vx) {
+  const std::size_t nv = vx.size();
+  vx.normal.assign(nv, Eigen::Vector3f::Zero());
+  vx.curvature.assign(nv, 1.0f);
+  const float fac = static_cast<float>(params.voxel_normal_radius_factor);
+  const float rmin = static_cast<float>(params.voxel_normal_min_radius);
+  std::vector<float> radii;
+  radii.reserve(nv / 7 + 1);
+  for (std::size_t c = 0; c < nv; c += 7) radii.push_back(std::max(rmin, fac * vx.depth[c]));
+  std::nth_element(radii.begin(), radii.begin() + static_cast<std::ptrdiff_t>(radii.size() / 2),
+                   radii.end());
+  std::vector<std::uint32_t> all(nv);
+  std::iota(all.begin(), all.end(), 0u);
+  VoxelGrid coarse;
+  coarse.build(vx.centroid, all, std::max(radii[radii.size() / 2], 1e-4f));
+  // At most about kWant centroids per support, taken evenly from the cells that meet the ball.
+  constexpr std::size_t kWant = 64;
+  parallel_for(coarse.size(), params.threads, 2048, [&](std::size_t b, std::size_t e) {
+    std::vector<std::uint32_t> cells;
+    cells.reserve(64);
+    for (std::size_t s = b; s < e; ++s) {
+      const std::uint32_t c = coarse.original(s);
+      const Eigen::Vector3f p = coarse.position(s);
+      const float r = std::max(rmin, fac * vx.depth[c]);
+      const float r2 = r * r;
+      const Eigen::Vector3f rr(r, r, r);
+      cells.clear();
+      std::size_t total = 0;
+      coarse.for_each_cell(p - rr, p + rr, [&](std::uint32_t cell) {
+        cells.push_back(cell);
+        total += coarse.cell_end(cell) - coarse.cell_begin(cell);
+      });
+      const std::size_t step = std::max<std::size_t>(1, total / (2 * kWant));
+      Eigen::Vector3d s1 = Eigen::Vector3d::Zero();
+      Eigen::Matrix3d s2 = Eigen::Matrix3d::Zero();
+      double m = 0.0;
+      for (std::uint32_t cell : cells) {
+        const std::uint32_t kb = coarse.cell_begin(cell), ke = coarse.cell_end(cell);
+        for (std::uint32_t k = kb + static_cast<std::uint32_t>((s + cell) % step); k < ke;
+             k += static_cast<std::uint32_t>(step)) {
+          const Eigen::Vector3f d = coarse.position(k) - p;
+          if (d.squaredNorm() > r2) continue;
+          const Eigen::Vector3d dd = d.cast<double>();
+          s1 += dd;
+          s2 += dd * dd.transpose();
+          m += 1.0;
+        }
+      }
+      const Eigen::Vector3d towards = vx.to_camera[c].cast<double>();
+      const PlaneFit f = fit_plane(s1, s2, m, towards);
+      if (f.ok) {
+        vx.normal[c] = f.normal.cast<float>();
+        vx.curvature[c] = static_cast<float>(f.curvature);
+      } else {
+        const float len = vx.to_camera[c].norm();
+        vx.normal[c] =
+            len > 0.0f ? Eigen::Vector3f(vx.to_camera[c] / len) : Eigen::Vector3f(0.0f, 0.0f, 1.0f);
+        vx.curvature[c] = 1.0f;
+      }
+    }
+  });
+}
+
+/// Running sums of a set of voxel centroids (relative to a common origin) and normals.
+struct PlaneSums {
+  Eigen::Vector3d s1 = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d s2 = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d nsum = Eigen::Vector3d::Zero();
+  double m = 0.0;
+  void add(const Eigen::Vector3d& x, const Eigen::Vector3d& n) {
+    s1 += x;
+    s2 += x * x.transpose();
+    nsum += n;
+    m += 1.0;
+  }
+  void add(const PlaneSums& o) {
+    s1 += o.s1;
+    s2 += o.s2;
+    nsum += o.nsum;
+    m += o.m;
+  }
+  PlaneFit fit() const {
+    PlaneFit f = fit_plane(s1, s2, m, nsum);
+    if (!f.ok) {
+      f.normal = nsum.norm() > 0.0 ? Eigen::Vector3d(nsum.normalized()) : nsum;
+      f.mean = m > 0.0 ? Eigen::Vector3d(s1 / m) : s1;
+    }
+    return f;
+  }
+};
+
+struct Tolerance {
+  float base, per_d2;
+  float operator()(float d) const { return base + per_d2 * d * d; }
+};
+
+/// Region growing over the voxel adjacency; returns the rank (segment) of every voxel.
+std::vector<std::int32_t> grow(const Voxels& vx, const SegmentationParams& params,
+                               const Tolerance& tau, const Eigen::Vector3f& origin,
+                               int& num_ranks) {
+  const std::size_t nv = vx.size();
+  const float cos_local = static_cast<float>(std::cos(params.voxel_local_angle_deg * M_PI / 180));
+  const float cos_region = static_cast<float>(std::cos(params.voxel_region_angle_deg * M_PI / 180));
+  std::vector<std::uint32_t> order(nv);
+  std::iota(order.begin(), order.end(), 0u);
+  std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
+    return vx.curvature[a] < vx.curvature[b];
+  });
+  const bool colour = !vx.colour.empty();
+  const float c_local = static_cast<float>(params.voxel_colour_distance);
+  const float c_region = static_cast<float>(params.voxel_region_colour_distance);
+  const float c_local2 = c_local > 0.0f ? c_local * c_local : std::numeric_limits<float>::max();
+  const float c_region2 = c_region > 0.0f ? c_region * c_region : std::numeric_limits<float>::max();
+  std::vector<std::int32_t> label(nv, kNone);
+  std::vector<std::uint32_t> queue;
+  queue.reserve(nv);
+  std::int32_t rank = 0;
+  for (std::uint32_t seed : order) {
+    if (label[seed] != kNone) continue;
+    label[seed] = rank;
+    PlaneSums sums;
+    sums.add((vx.centroid[seed] - origin).cast<double>(), vx.normal[seed].cast<double>());
+    Eigen::Vector3f region_normal = vx.normal[seed];
+    double next_fit = 8.0;
+    Eigen::Vector3f colour_sum = colour ? vx.colour[seed] : Eigen::Vector3f::Zero();
+    queue.clear();
+    queue.push_back(seed);
+    for (std::size_t head = 0; head < queue.size(); ++head) {
+      const std::uint32_t p = queue[head];
+      const Eigen::Vector3f& np = vx.normal[p];
+      const Eigen::Vector3f& xp = vx.centroid[p];
+      for (std::uint32_t k = vx.nb_begin[p]; k < vx.nb_begin[p + 1]; ++k) {
+        const std::uint32_t q = vx.nb[k];
+        if (label[q] != kNone) continue;
+        const Eigen::Vector3f& nq = vx.normal[q];
+        if (np.dot(nq) < cos_local || region_normal.dot(nq) < cos_region) continue;
+        const Eigen::Vector3f dx = vx.centroid[q] - xp;
+        const float t = tau(vx.depth[q]);
+        if (std::abs(np.dot(dx)) > t || std::abs(nq.dot(dx)) > t) continue;
+        if (colour) {
+          const Eigen::Vector3f& cq = vx.colour[q];
+          if ((cq - vx.colour[p]).squaredNorm() > c_local2) continue;
+          if ((cq - colour_sum / static_cast<float>(sums.m)).squaredNorm() > c_region2) continue;
+          colour_sum += cq;
+        }
+        label[q] = rank;
+        queue.push_back(q);
+        sums.add((vx.centroid[q] - origin).cast<double>(), nq.cast<double>());
+        if (sums.m >= next_fit) {
+          const PlaneFit f = sums.fit();
+          if (f.ok) region_normal = f.normal.cast<float>();
+          next_fit = std::ceil(sums.m * 1.25);
+        }
+      }
+    }
+    ++rank;
+  }
+  num_ranks = rank;
+  return label;
+}
+
+std::uint32_t find_root(std::vector<std::uint32_t>& parent, std::uint32_t x) {
+  while (parent[x] != x) x = parent[x] = parent[parent[x]];
+  return x;
+}
+
+/// Merges adjacent segments whose plane fits agree and whose shared border is smooth and
+/// step-free; returns the union-find parent array over ranks (roots are the earliest rank).
+std::vector<std::uint32_t> merge_segments(const Voxels& vx, const std::vector<std::int32_t>& label,
+                                          int num_ranks, const SegmentationParams& params,
+                                          const Tolerance& tau, const Eigen::Vector3f& origin) {
+  const auto nr = static_cast<std::size_t>(num_ranks);
+  std::vector<std::uint32_t> parent(nr);
+  std::iota(parent.begin(), parent.end(), 0u);
+  if (!(params.voxel_merge_angle_deg > 0.0)) return parent;
+  std::vector<PlaneSums> sums(nr);
+  const bool colour = !vx.colour.empty() && params.voxel_region_colour_distance > 0.0;
+  std::vector<Eigen::Vector3d> colour_sum(colour ? nr : 0, Eigen::Vector3d::Zero());
+  for (std::size_t c = 0; c < vx.size(); ++c) {
+    const auto l = static_cast<std::size_t>(label[c]);
+    sums[l].add((vx.centroid[c] - origin).cast<double>(), vx.normal[c].cast<double>());
+    if (colour) colour_sum[l] += vx.colour[c].cast<double>();
+  }
+  const double c_merge2 = params.voxel_region_colour_distance * params.voxel_region_colour_distance;
+  struct Contact {
+    int pairs = 0;
+    double step = 0.0, dot = 0.0, tol = 0.0;
+  };
+  std::unordered_map<std::uint64_t, Contact> contacts;
+  for (std::size_t s = 0; s < vx.size(); ++s) {
+    const std::int32_t a = label[s];
+    for (std::uint32_t k = vx.nb_begin[s]; k < vx.nb_begin[s + 1]; ++k) {
+      const std::uint32_t t = vx.nb[k];
+      const std::int32_t b = label[t];
+      if (t <= s || a == b) continue;
+      const std::uint64_t key =
+          a < b ? (static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint32_t>(b)
+                : (static_cast<std::uint64_t>(b) << 32) | static_cast<std::uint32_t>(a);
+      const Eigen::Vector3f dx = vx.centroid[t] - vx.centroid[s];
+      Contact& c = contacts[key];
+      ++c.pairs;
+      c.step += 0.5 * (std::abs(vx.normal[s].dot(dx)) + std::abs(vx.normal[t].dot(dx)));
+      c.dot += vx.normal[s].dot(vx.normal[t]);
+      c.tol += 0.5 * (tau(vx.depth[s]) + tau(vx.depth[t]));
+    }
+  }
+  // Candidate borders: at least kMinPairs voxel pairs, smooth on average and step-free.
+  constexpr int kMinPairs = 3;
+  const double cos_local = std::cos(params.voxel_local_angle_deg * M_PI / 180);
+  const double cos_merge = std::cos(params.voxel_merge_angle_deg * M_PI / 180);
+  std::vector<std::pair<std::uint64_t, int>> candidates;
+  for (const auto& [key, c] : contacts) {
+    if (c.pairs < kMinPairs || c.dot < cos_local * c.pairs || c.step > c.tol) continue;
+    candidates.emplace_back(key, c.pairs);
+  }
+  // Longest borders first; ties by the key so that the order is fixed.
+  std::sort(candidates.begin(), candidates.end(), [](const auto& x, const auto& y) {
+    return x.second != y.second ? x.second > y.second : x.first < y.first;
+  });
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (const auto& [key, pairs] : candidates) {
+      std::uint32_t ra = find_root(parent, static_cast<std::uint32_t>(key >> 32));
+      std::uint32_t rb = find_root(parent, static_cast<std::uint32_t>(key & 0xffffffffu));
+      if (ra == rb) continue;
+      const PlaneFit fa = sums[ra].fit(), fb = sums[rb].fit();
+      if (fa.normal.dot(fb.normal) < cos_merge) continue;
+      if (colour &&
+          (colour_sum[ra] / sums[ra].m - colour_sum[rb] / sums[rb].m).squaredNorm() > c_merge2)
+        continue;
+      if (rb < ra) std::swap(ra, rb);
+      parent[rb] = ra;
+      sums[ra].add(sums[rb]);
+      if (colour) colour_sum[ra] += colour_sum[rb];
+      changed = true;
+    }
+  }
+  return parent;
+}
+
+/// Absorption rounds: round k settles every unsettled voxel adjacent to a voxel settled before
+/// round k, taking the segment of the neighbour t that minimises the score |n_S . (x - x_t)| /
+/// tau(d) (distance to the plane of t's segment S, taken through t) + |colour - colour_t| /
+/// voxel_colour_distance; ties: the lower voxel index. Only scores below max_score count.
+/// Blurred normals near creases play no part: the centroid decides.
+void absorb(const Voxels& vx, const Tolerance& tau, float inv_colour,
+            const std::vector<Eigen::Vector3f>& seg_normal, float max_score,
+            std::vector<std::int32_t>& label, std::vector<std::uint8_t>& settled,
+            std::vector<std::uint32_t> candidates, std::size_t& merged_points) {
+  const std::size_t nv = vx.size();
+  const bool colour = inv_colour > 0.0f;
+  std::vector<std::uint32_t> next;
+  std::vector<std::pair<std::uint32_t, std::int32_t>> found;
+  std::vector<int> stamp(nv, 0);
+  for (int round = 1; !candidates.empty(); ++round) {
+    found.clear();
+    for (std::uint32_t c : candidates) {
+      if (settled[c]) continue;
+      float best = max_score;
+      std::int32_t best_label = kNone;
+      const float inv_tau = 1.0f / tau(vx.depth[c]);
+      for (std::uint32_t k = vx.nb_begin[c]; k < vx.nb_begin[c + 1]; ++k) {
+        const std::uint32_t t = vx.nb[k];
+        if (!settled[t]) continue;
+        const Eigen::Vector3f& n = seg_normal[static_cast<std::size_t>(label[t])];
+        float score = std::abs(n.dot(vx.centroid[c] - vx.centroid[t])) * inv_tau;
+        if (colour) score += (vx.colour[c] - vx.colour[t]).norm() * inv_colour;
+        if (score < best) {
+          best = score;
+          best_label = label[t];
+        }
+      }
+      if (best_label != kNone) found.emplace_back(c, best_label);
+    }
+    if (found.empty()) break;
+    next.clear();
+    for (const auto& [c, l] : found) {
+      label[c] = l;
+      settled[c] = 1;
+      merged_points += static_cast<std::size_t>(vx.count[c]);
+    }
+    for (const auto& [c, l] : found)
+      for (std::uint32_t k = vx.nb_begin[c]; k < vx.nb_begin[c + 1]; ++k) {
+        const std::uint32_t t = vx.nb[k];
+        if (settled[t] || stamp[t] == round) continue;
+        stamp[t] = round;
+        next.push_back(t);
+      }
+    std::sort(next.begin(), next.end());
+    candidates.swap(next);
+  }
+}
+
+/// The small-segment policy at voxel level (see SegmentationParams::voxel_min_segment_size):
+/// 1. voxels of small segments are absorbed by adjacent large segments whose plane and colour
+///    they fit (score below voxel_absorb_score); 2. the rest forms connected clusters: clusters of
+///    at least voxel_min_segment_size points become segments (small objects that no neighbour
+///    explains); 3. what is left is absorbed whatever the score; 4. clusters that touch nothing
+///    settled are kept (merge_then_keep) or dropped (merge_then_drop). drop: small segments are
+///    dropped at once.
+void settle_small_segments(const Voxels& vx, const SegmentationParams& params, const Tolerance& tau,
+                           const Eigen::Vector3f& origin, std::vector<std::int32_t>& label,
+                           int& num_ranks, VoxelGrowth& out) {
+  const std::size_t nv = vx.size();
+  std::vector<std::int64_t> points(static_cast<std::size_t>(num_ranks), 0);
+  for (std::size_t c = 0; c < nv; ++c) points[static_cast<std::size_t>(label[c])] += vx.count[c];
+  const std::int64_t min_size = params.voxel_min_segment_size;
+  std::vector<std::uint8_t> settled(nv, 1);
+  std::vector<std::uint32_t> small;
+  for (std::size_t c = 0; c < nv; ++c)
+    if (points[static_cast<std::size_t>(label[c])] < min_size) {
+      settled[c] = 0;
+      small.push_back(static_cast<std::uint32_t>(c));
+    }
+  const bool merge = params.small_segment_policy != SmallSegmentPolicy::drop;
+  if (merge && !small.empty()) {
+    std::vector<PlaneSums> sums(static_cast<std::size_t>(num_ranks));
+    for (std::size_t c = 0; c < nv; ++c)
+      if (settled[c])
+        sums[static_cast<std::size_t>(label[c])].add((vx.centroid[c] - origin).cast<double>(),
+                                                     vx.normal[c].cast<double>());
+    std::vector<Eigen::Vector3f> seg_normal(static_cast<std::size_t>(num_ranks),
+                                            Eigen::Vector3f::Zero());
+    for (std::size_t r = 0; r < sums.size(); ++r)
+      if (sums[r].m > 0.0) seg_normal[r] = sums[r].fit().normal.cast<float>();
+    const float inv_colour = !vx.colour.empty() && params.voxel_colour_distance > 0.0
+                                 ? 1.0f / static_cast<float>(params.voxel_colour_distance)
+                                 : 0.0f;
+    // 1. Absorption where plane and colour fit.
+    absorb(vx, tau, inv_colour, seg_normal, static_cast<float>(params.voxel_absorb_score), label,
+           settled, small, out.merged_points);
+    // 2. Clusters of what is left.
+    std::vector<std::int32_t> cluster(nv, kNone);
+    std::vector<std::uint32_t> members, stack;
+    std::int32_t clusters = 0;
+    for (std::uint32_t c : small) {
+      if (settled[c] || cluster[c] != kNone) continue;
+      members.clear();
+      stack.assign(1, c);
+      cluster[c] = clusters;
+      std::int64_t size = 0;
+      while (!stack.empty()) {
+        const std::uint32_t v = stack.back();
+        stack.pop_back();
+        members.push_back(v);
+        size += vx.count[v];
+        for (std::uint32_t k = vx.nb_begin[v]; k < vx.nb_begin[v + 1]; ++k) {
+          const std::uint32_t t = vx.nb[k];
+          if (settled[t] || cluster[t] != kNone) continue;
+          cluster[t] = clusters;
+          stack.push_back(t);
+        }
+      }
+      ++clusters;
+      if (size < min_size) continue;
+      // A new segment, ranked after every grown one.
+      const std::int32_t r = num_ranks++;
+      seg_normal.emplace_back(Eigen::Vector3f::Zero());
+      PlaneSums cs;
+      for (std::uint32_t v : members) {
+        label[v] = r;
+        settled[v] = 1;
+        cs.add((vx.centroid[v] - origin).cast<double>(), vx.normal[v].cast<double>());
+      }
+      seg_normal.back() = cs.fit().normal.cast<float>();
+    }
+    // 3. Absorption of the rest, whatever the score.
+    absorb(vx, tau, inv_colour, seg_normal, std::numeric_limits<float>::max(), label, settled,
+           small, out.merged_points);
+  }
+  // 4. Unreachable small clusters.
+  const bool keep = params.small_segment_policy == SmallSegmentPolicy::merge_then_keep;
+  for (std::uint32_t c : small) {
+    if (settled[c]) continue;
+    if (!keep) {
+      label[c] = kNone;
+      out.dropped_points += static_cast<std::size_t>(vx.count[c]);
+    }
+  }
+}
+
+}  // namespace
+
+VoxelGrowth grow_voxels(const Scene& scene, const std::vector<std::uint32_t>& valid,
+                        const std::vector<Eigen::Vector3f>& camera, const std::vector<float>& depth,
+                        const SegmentationParams& params, bool segment,
+                        std::vector<Eigen::Vector3f>& normal, std::vector<float>& curvature) {
+  VoxelGrowth out;
+  VoxelGrid grid;
+  Voxels vx;
+  build_voxels(scene, valid, camera, depth, params, grid, vx);
+  voxel_normals(params, vx);
+  const std::size_t nv = vx.size();
+  out.voxels = nv;
+  for (std::size_t s = 0; s < grid.size(); ++s) {
+    const std::uint32_t o = grid.original(s), c = grid.cell_of(s);
+    normal[o] = vx.normal[c];
+    curvature[o] = vx.curvature[c];
+  }
+  if (!segment) return out;
+  const Tolerance tau{static_cast<float>(params.voxel_step_base),
+                      static_cast<float>(params.voxel_step_per_d2)};
+  const Eigen::Vector3f origin = vx.centroid[0];
+  int num_ranks = 0;
+  std::vector<std::int32_t> label = grow(vx, params, tau, origin, num_ranks);
+  std::vector<std::uint32_t> parent = merge_segments(vx, label, num_ranks, params, tau, origin);
+  for (std::size_t c = 0; c < nv; ++c)
+    label[c] = static_cast<std::int32_t>(find_root(parent, static_cast<std::uint32_t>(label[c])));
+  settle_small_segments(vx, params, tau, origin, label, num_ranks, out);
+  out.num_ranks = num_ranks;
+  out.rank.assign(scene.size(), kNone);
+  for (std::size_t s = 0; s < grid.size(); ++s) out.rank[grid.original(s)] = label[grid.cell_of(s)];
+  return out;
+}
+
+}  // namespace scenelab::detail
