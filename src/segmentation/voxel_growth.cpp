@@ -419,9 +419,10 @@ void absorb(const Voxels& vx, const Tolerance& tau, float inv_colour,
 /// 1. voxels of small segments are absorbed by adjacent large segments whose plane and colour
 ///    they fit (score below voxel_absorb_score); 2. the rest forms connected clusters: clusters of
 ///    at least voxel_min_segment_size points become segments (small objects that no neighbour
-///    explains); 3. what is left is absorbed whatever the score; 4. clusters that touch nothing
-///    settled are kept (merge_then_keep) or dropped (merge_then_drop). drop: small segments are
-///    dropped at once.
+///    explains); 3. what is left is absorbed whatever the score, and clusters that touch nothing
+///    settled take the segment of the nearest settled voxel within voxel_merge_radius; 4. what is
+///    still left is kept (merge_then_keep) or dropped (merge_then_drop). drop: small segments
+///    are dropped at once.
 void settle_small_segments(const Voxels& vx, const SegmentationParams& params, const Tolerance& tau,
                            const Eigen::Vector3f& origin, std::vector<std::int32_t>& label,
                            int& num_ranks, VoxelGrowth& out) {
@@ -491,6 +492,45 @@ void settle_small_segments(const Voxels& vx, const SegmentationParams& params, c
     // 3. Absorption of the rest, whatever the score.
     absorb(vx, tau, inv_colour, seg_normal, std::numeric_limits<float>::max(), label, settled,
            small, out.merged_points);
+    // 3b. Clusters that touch no settled voxel (specks, flying pixels): the segment of the
+    // nearest settled voxel within voxel_merge_radius.
+    std::vector<std::uint32_t> left, anchors;
+    for (std::uint32_t c : small)
+      if (!settled[c]) left.push_back(c);
+    const float radius = static_cast<float>(params.voxel_merge_radius);
+    if (!left.empty() && radius > 0.0f) {
+      for (std::size_t c = 0; c < nv; ++c)
+        if (settled[c]) anchors.push_back(static_cast<std::uint32_t>(c));
+      if (!anchors.empty()) {
+        VoxelGrid near;
+        near.build(vx.centroid, anchors, std::max(radius, 1e-4f));
+        const Eigen::Vector3f rr(radius, radius, radius);
+        std::vector<std::pair<std::uint32_t, std::int32_t>> found;
+        for (std::uint32_t c : left) {
+          const Eigen::Vector3f& p = vx.centroid[c];
+          float best = radius * radius;
+          std::int32_t best_label = kNone;
+          near.for_each_cell(p - rr, p + rr, [&](std::uint32_t cell) {
+            for (std::uint32_t k = near.cell_begin(cell); k < near.cell_end(cell); ++k) {
+              const float d2 = (near.position(k) - p).squaredNorm();
+              if (d2 < best) {
+                best = d2;
+                best_label = label[near.original(k)];
+              }
+            }
+          });
+          if (best_label != kNone) found.emplace_back(c, best_label);
+        }
+        for (const auto& [c, l] : found) {
+          label[c] = l;
+          settled[c] = 1;
+          out.merged_points += static_cast<std::size_t>(vx.count[c]);
+        }
+        // Their unsettled neighbours follow by adjacency.
+        absorb(vx, tau, inv_colour, seg_normal, std::numeric_limits<float>::max(), label, settled,
+               left, out.merged_points);
+      }
+    }
   }
   // 4. Unreachable small clusters.
   const bool keep = params.small_segment_policy == SmallSegmentPolicy::merge_then_keep;

@@ -326,6 +326,102 @@ TEST(Segmentation, BadParametersAndScenes) {
   EXPECT_THROW(segment_scene(bad), InvalidArgument);
 }
 
+// ---- the voxel (fused-scene) method ------------------------------------------------------------
+
+/// The fused-scene method scaled to the coarse synthetic views (4 times fewer pixels per side than
+/// a Kinect): larger voxels and normal support.
+SegmentationParams low_res_voxels() {
+  SegmentationParams prm = SegmentationParams::fused_scene();
+  prm.voxel_size = 0.04;
+  prm.voxel_normal_min_radius = 0.1;
+  prm.voxel_min_segment_size = 30;
+  return prm;
+}
+
+TEST(VoxelSegmentation, AutomaticMethodChoice) {
+  EXPECT_EQ(resolve_method(small_fused(), {}), GrowthMethod::voxels);
+  EXPECT_EQ(resolve_method(small_frame(), {}), GrowthMethod::points);
+  EXPECT_EQ(resolve_method(small_frame(), SegmentationParams::fused_scene()), GrowthMethod::voxels);
+  EXPECT_EQ(resolve_method(small_fused(), SegmentationParams::paper()), GrowthMethod::points);
+  EXPECT_EQ(segment_scene(small_fused(), low_res_voxels()).method, GrowthMethod::voxels);
+  EXPECT_EQ(segment_scene(small_frame(), low_res()).method, GrowthMethod::points);
+}
+
+TEST(VoxelSegmentation, CoverageNormalsAndDeterminism) {
+  const Scene s = testing::fused_room(2, 160, 120, 0.001);
+  SegmentationParams prm = low_res_voxels();
+  const Segmentation a = segment_scene(s, prm);
+  check_coverage(s, a);
+  EXPECT_GT(a.voxels, 100u);
+  EXPECT_LT(a.voxels, s.size());
+  // Voxel normals face the mean direction to the cameras of the voxel's points: a point seen
+  // from another side than most of its voxel may face away from its own camera (rare).
+  std::size_t facing = 0, valid = 0;
+  for (std::size_t p = 0; p < s.size(); ++p) {
+    const Eigen::Vector3f to_cam = camera_of_point(s, p).cast<float>() - s.xyz[p];
+    EXPECT_NEAR(a.normal[p].norm(), 1.0f, 1e-4f);
+    facing += a.normal[p].dot(to_cam) >= 0.0f ? 1 : 0;
+    ++valid;
+  }
+  EXPECT_GT(static_cast<double>(facing), 0.995 * static_cast<double>(valid));
+  prm.threads = 1;
+  const Segmentation b = segment_scene(s, prm);
+  EXPECT_EQ(a.segment, b.segment);
+  std::vector<Eigen::Vector3f> n;
+  std::vector<float> c;
+  estimate_normals(s, prm, n, c);
+  EXPECT_EQ(n, a.normal);
+}
+
+TEST(VoxelSegmentation, BoxFacesAreSeparateSegments) {
+  // Three noiseless views of the box room: the faces are planes meeting at right angles.
+  const Scene s = testing::fused_room(3, 160, 120, 0.0);
+  const Segmentation seg = segment_scene(s, low_res_voxels());
+  const SegmentationQuality q = evaluate_segmentation(s.label, seg.segment);
+  EXPECT_GT(q.pure_point_fraction, 0.9);
+  EXPECT_LT(q.under_segmentation_error, 0.05);
+  EXPECT_GE(seg.num_segments, 5);
+}
+
+TEST(VoxelSegmentation, SmallSegmentPolicies) {
+  Scene s = testing::fused_room(2, 160, 120, 0.001);
+  // An isolated speck of 5 points far from everything.
+  for (int k = 0; k < 5; ++k)
+    s.xyz[static_cast<std::size_t>(k)] = Eigen::Vector3f(9.0f + 0.001f * k, 9.0f, 9.0f);
+  SegmentationParams prm = low_res_voxels();
+  const Segmentation keep = segment_scene(s, prm);
+  check_coverage(s, keep);
+  EXPECT_EQ(keep.dropped_points, 0u);
+  EXPECT_GT(keep.merged_points, 0u);
+  EXPECT_EQ(keep.segment_size[static_cast<std::size_t>(keep.segment[0])], 5);
+  prm.small_segment_policy = SmallSegmentPolicy::merge_then_drop;
+  const Segmentation drop = segment_scene(s, prm);
+  for (int k = 0; k < 5; ++k) EXPECT_EQ(drop.segment[static_cast<std::size_t>(k)], kNone);
+  EXPECT_GE(drop.dropped_points, 5u);
+  EXPECT_LT(drop.dropped_points, 100u);
+  prm.small_segment_policy = SmallSegmentPolicy::drop;
+  const Segmentation none = segment_scene(s, prm);
+  EXPECT_EQ(none.merged_points, 0u);
+  EXPECT_GE(none.dropped_points, 5u);
+}
+
+TEST(VoxelSegmentation, BadParameters) {
+  const Scene s = small_fused();
+  SegmentationParams prm = SegmentationParams::fused_scene();
+  prm.voxel_size = 0.0;
+  EXPECT_THROW(segment_scene(s, prm), InvalidArgument);
+  prm = SegmentationParams::fused_scene();
+  prm.voxel_local_angle_deg = 200.0;
+  EXPECT_THROW(segment_scene(s, prm), InvalidArgument);
+  prm = SegmentationParams::fused_scene();
+  prm.voxel_step_base = 0.0;
+  prm.voxel_step_per_d2 = 0.0;
+  EXPECT_THROW(segment_scene(s, prm), InvalidArgument);
+  prm = SegmentationParams::fused_scene();
+  prm.voxel_min_segment_size = 0;
+  EXPECT_THROW(segment_scene(s, prm), InvalidArgument);
+}
+
 // ---- quality metrics on hand-made examples ----------------------------------------------------
 
 TEST(SegmentationQuality, HandComputedValues) {

@@ -1,51 +1,99 @@
-// The simulated-scene criterion measured on sim/'s scenes: the share of points in segments
-// whose majority ground-truth part (the simulator's part pieces, Scene::segment) covers at least
-// 95% of the segment, and the segment count (target 30 to 120). The defaults do NOT meet it yet
-// (docs/segmentation.md): this test prints the figures and asserts the structural invariants.
+// The simulated-scene criterion on sim/'s fused 9-view scenes (office and home, seeds 1-3):
+// the share of points in segments whose majority ground-truth part covers at least 95% of the
+// segment (target >= 0.95) and the segment count (target 30 to 120). Parts are the paper's
+// (sim_parts.hpp: (instance, label), one part per wall plane and for the floor); the piece-based
+// figure (Scene::segment) is printed as a secondary column. The target is NOT met on every scene
+// (docs/segmentation.md): the asserts are regression floors just below the measured figures.
 #include <gtest/gtest.h>
 
 #include <chrono>
 #include <iostream>
+#include <map>
+#include <set>
 
 #include "scenelab/graph/segment_graph.hpp"
 #include "scenelab/segmentation/quality.hpp"
 #include "scenelab/segmentation/segmentation.hpp"
 #include "scenelab/sim/simulate.hpp"
+#include "segmentation/sim_parts.hpp"
 
 namespace scenelab {
 namespace {
 
-TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
-  for (const char* kind : {"office", "home"}) {
-    sim::SimParams sp;
-    sp.kind = kind;
-    sp.seed = 1;
-    const Scene s = sim::simulate_scene(sp);
-    ASSERT_TRUE(s.has_segments());
-    const auto t0 = std::chrono::steady_clock::now();
-    const Segmentation seg = segment_scene(s);
-    const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const SegmentationQuality q = evaluate_segmentation(s.segment, seg.segment);
-    const SegmentGraph g = build_segment_graph(s, seg, {default_context_range(kind)});
-    std::cout << kind << ": points " << s.size() << " valid " << seg.valid_points << " segments "
-              << seg.num_segments << " truth parts " << q.truth_segments << " pure-point share "
-              << q.pure_point_fraction << " under-seg error " << q.under_segmentation_error
-              << " over-seg count " << q.over_segmentation_count << " edges " << g.num_edges()
-              << " seconds " << sec << "\n";
-    // Every valid point in exactly one segment, sizes consistent, the graph symmetric.
-    std::vector<int> count(static_cast<std::size_t>(seg.num_segments), 0);
-    for (std::size_t p = 0; p < s.size(); ++p) {
-      ASSERT_EQ(seg.segment[p] == kNone, !s.xyz[p].allFinite()) << kind << " point " << p;
-      if (seg.segment[p] != kNone) ++count[static_cast<std::size_t>(seg.segment[p])];
-    }
-    EXPECT_EQ(count, seg.segment_size) << kind;
-    EXPECT_EQ(g.num_edges() % 2, 0);
-    for (std::size_t e = 0; e < g.edges.size(); ++e) {
-      EXPECT_NE(g.edges[e].i, g.edges[e].j);
-      EXPECT_LT(g.closest_distance[e], default_context_range(kind));
-    }
-    EXPECT_GT(q.pure_point_fraction, 0.0);
+TEST(SimParts, WallsAndFloorAreOnePartPerPlane) {
+  const sim::RoomModel room = sim::generate_room("office", 1);
+  sim::SimParams sp;
+  sp.kind = "office";
+  sp.seed = 1;
+  sp.single_view = true;
+  const Scene s = sim::capture_scene(room, sp);
+  const std::vector<std::int32_t> part = testing::sim_parts(room, s);
+  ASSERT_EQ(part.size(), s.size());
+  // Pieces of one part share one label; every floor piece maps to one part; wall pieces to at
+  // most 4 walls plus window panes; fewer parts than pieces.
+  std::map<std::int32_t, std::int32_t> label_of_part;
+  std::set<std::int32_t> floor_parts, pieces, parts;
+  const int floor = room.labels.index_of("floor");
+  for (std::size_t p = 0; p < s.size(); ++p) {
+    ASSERT_NE(part[p], kNone);
+    const auto [it, fresh] = label_of_part.emplace(part[p], s.label[p]);
+    EXPECT_EQ(it->second, s.label[p]) << "point " << p;
+    if (s.label[p] == floor) floor_parts.insert(part[p]);
+    pieces.insert(s.segment[p]);
+    parts.insert(part[p]);
   }
+  EXPECT_LE(floor_parts.size(), 1u);
+  EXPECT_LT(parts.size(), pieces.size());
+}
+
+TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
+  double sum_pure = 0.0;
+  int scenes = 0;
+  for (const char* kind : {"office", "home"})
+    for (std::uint64_t seed : {1, 2, 3}) {
+      sim::SimParams sp;
+      sp.kind = kind;
+      sp.seed = seed;
+      const sim::RoomModel room = sim::generate_room(kind, seed);
+      const Scene s = sim::capture_scene(room, sp);
+      ASSERT_TRUE(s.has_segments());
+      const auto t0 = std::chrono::steady_clock::now();
+      const Segmentation seg = segment_scene(s);
+      const double sec =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      EXPECT_EQ(seg.method, GrowthMethod::voxels);
+      const std::vector<std::int32_t> truth = testing::sim_parts(room, s);
+      const SegmentationQuality q = evaluate_segmentation(truth, seg.segment);
+      const SegmentationQuality qp = evaluate_segmentation(s.segment, seg.segment);
+      const SegmentGraph g = build_segment_graph(s, seg, {default_context_range(kind)});
+      std::cout << kind << " seed " << seed << ": points " << s.size() << " voxels " << seg.voxels
+                << " segments " << seg.num_segments << " parts " << q.truth_segments
+                << " pure-point share " << q.pure_point_fraction << " under-seg error "
+                << q.under_segmentation_error << " | pieces " << qp.truth_segments << " pure "
+                << qp.pure_point_fraction << " UE " << qp.under_segmentation_error << " | edges "
+                << g.num_edges() << " seconds " << sec << "\n";
+      // Every valid point in exactly one segment, sizes consistent, the graph symmetric.
+      std::vector<int> count(static_cast<std::size_t>(seg.num_segments), 0);
+      for (std::size_t p = 0; p < s.size(); ++p) {
+        ASSERT_EQ(seg.segment[p] == kNone, !s.xyz[p].allFinite()) << kind << " point " << p;
+        if (seg.segment[p] != kNone) ++count[static_cast<std::size_t>(seg.segment[p])];
+      }
+      EXPECT_EQ(count, seg.segment_size) << kind;
+      EXPECT_EQ(g.num_edges() % 2, 0);
+      for (std::size_t e = 0; e < g.edges.size(); ++e) {
+        EXPECT_NE(g.edges[e].i, g.edges[e].j);
+        EXPECT_LT(g.closest_distance[e], default_context_range(kind));
+      }
+      // Regression floors (measured 0.85-0.97 pure, 46-142 segments; target 0.95 and 30-120).
+      EXPECT_GE(q.pure_point_fraction, 0.82) << kind << " seed " << seed;
+      EXPECT_LT(q.under_segmentation_error, 0.08) << kind << " seed " << seed;
+      EXPECT_GE(seg.num_segments, 30) << kind << " seed " << seed;
+      EXPECT_LE(seg.num_segments, 160) << kind << " seed " << seed;
+      sum_pure += q.pure_point_fraction;
+      ++scenes;
+    }
+  std::cout << "mean pure-point share " << sum_pure / scenes << "\n";
+  EXPECT_GE(sum_pure / scenes, 0.88);
 }
 
 }  // namespace

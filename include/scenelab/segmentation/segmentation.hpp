@@ -132,15 +132,17 @@ struct SegmentationParams {
   /// Adjacent segments merge when their plane fits are within this angle and the border between
   /// them is smooth (voxel_local_angle_deg) and step-free (tau).
   double voxel_merge_angle_deg = 10.0;
-  /// Segments with fewer points are handled by small_segment_policy, at voxel level: their voxels
-  /// take, round by round from the border inward, the segment of the adjacent settled voxel with
-  /// the most similar normal (merge_then_*), or are dropped (drop).
-  int voxel_min_segment_size = 1000;
+  /// Segments with fewer points are handled by small_segment_policy, at voxel level (see
+  /// voxel_absorb_score for the merge_then_* order; drop: their points get kNone).
+  int voxel_min_segment_size = 300;
   /// Absorption of small segments' voxels, first pass: a voxel joins an adjacent large segment only
   /// when |n_S . (x - x_t)| / tau(d) + |colour - colour_t| / voxel_colour_distance is below this
   /// (it lies on the segment's plane and has its colour); what is left forms clusters, clusters of
   /// voxel_min_segment_size points become segments, the rest is absorbed whatever the score.
   double voxel_absorb_score = 2.0;
+  /// Metres: small clusters that touch no settled voxel take the segment of the nearest settled
+  /// voxel within this distance (then keep / drop as small_segment_policy says).
+  double voxel_merge_radius = 0.15;
   /// Colour tests (clouds with RGB; 0 turns a test off), Euclidean distances of mean voxel RGB
   /// (0..255): a neighbour joins only when its colour is within voxel_colour_distance of the
   /// voxel it is reached from and within voxel_region_colour_distance of the segment's mean
@@ -169,15 +171,17 @@ void validate(const SegmentationParams& params);
 
 /// A segment id per point plus what the segmentation computed on the way.
 struct Segmentation {
-  std::vector<std::int32_t> segment;    ///< per point: 0..num_segments-1, kNone for invalid points
-  int num_segments = 0;                 ///< ids are ordered by decreasing size (ties: first point)
-  std::vector<int> segment_size;        ///< points per segment
-  std::vector<Eigen::Vector3f> normal;  ///< per point, unit, towards its camera; NaN if invalid
-  std::vector<float> curvature;         ///< per point, lambda_min / sum(lambda); NaN if invalid
-  std::size_t valid_points = 0;         ///< points with finite xyz
-  std::size_t merged_points = 0;        ///< points of small segments merged into large ones
-  std::size_t dropped_points = 0;       ///< valid points left without a segment (kNone)
-  bool organized_path = false;          ///< the image-neighbourhood fast path was used
+  std::vector<std::int32_t> segment;  ///< per point: 0..num_segments-1, kNone for invalid points
+  int num_segments = 0;               ///< ids are ordered by decreasing size (ties: first point)
+  std::vector<int> segment_size;      ///< points per segment
+  /// Per point, unit, towards its camera (voxels method: the voxel's normal, towards the mean
+  /// direction to the cameras of the voxel's points); NaN if invalid.
+  std::vector<Eigen::Vector3f> normal;
+  std::vector<float> curvature;    ///< per point, lambda_min / sum(lambda); NaN if invalid
+  std::size_t valid_points = 0;    ///< points with finite xyz
+  std::size_t merged_points = 0;   ///< points of small segments merged into large ones
+  std::size_t dropped_points = 0;  ///< valid points left without a segment (kNone)
+  bool organized_path = false;     ///< the image-neighbourhood fast path was used
   GrowthMethod method = GrowthMethod::points;  ///< the method that ran (never automatic)
   std::size_t voxels = 0;                      ///< voxel method: occupied voxels
   /// Per segment: the rank at which region growing created it (0 first). Segments that were
