@@ -1,6 +1,7 @@
 // Speed of normals + region growing + segment graph (scenelab) against pcl::NormalEstimationOMP +
 // pcl::RegionGrowing (PCL tutorial settings) on the same clouds in the same run: a synthetic fused
-// room of 1,000,000 points (4 ray-cast 640x480 views) and a real 307,200-point mOSD frame.
+// room of 1,000,000 points (4 ray-cast 640x480 views) and a real 307,200-point mOSD frame; plus
+// scenelab alone on sim/'s fused 9-view office (seed 1, 1,286,203 points).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -9,6 +10,7 @@
 #include "../../tests/segmentation/synthetic_scene.hpp"
 #include "scenelab/graph/segment_graph.hpp"
 #include "scenelab/segmentation/segmentation.hpp"
+#include "scenelab/sim/simulate.hpp"
 
 namespace scenelab {
 namespace {
@@ -43,12 +45,22 @@ const Scene& mosd_frame() {
   return scene;
 }
 
-void run_scenelab(benchmark::State& state, const Scene& s) {
+const Scene& sim_office() {
+  static const Scene scene = [] {
+    sim::SimParams sp;
+    sp.kind = "office";
+    sp.seed = 1;
+    return sim::simulate_scene(sp);
+  }();
+  return scene;
+}
+
+void run_scenelab(benchmark::State& state, const Scene& s, const SegmentationParams& params = {}) {
   SegmentGraphParams gp;
   gp.context_range = 0.3;
   int segments = 0, edges = 0;
   for (auto _ : state) {
-    const Segmentation seg = segment_scene(s);
+    const Segmentation seg = segment_scene(s, params);
     const SegmentGraph g = build_segment_graph(s, seg, gp);
     segments = seg.num_segments;
     edges = g.num_edges();
@@ -76,6 +88,10 @@ void run_pcl(benchmark::State& state, const Scene& s) {
 void BM_Scenelab_FusedRoom1M(benchmark::State& state) { run_scenelab(state, fused_room_1m()); }
 void BM_Pcl_FusedRoom1M(benchmark::State& state) { run_pcl(state, fused_room_1m()); }
 void BM_Scenelab_MosdFrame(benchmark::State& state) { run_scenelab(state, mosd_frame()); }
+void BM_Scenelab_SimOffice(benchmark::State& state) { run_scenelab(state, sim_office()); }
+void BM_Scenelab_FusedRoom1M_PaperRule(benchmark::State& state) {
+  run_scenelab(state, fused_room_1m(), SegmentationParams::paper());
+}
 void BM_Pcl_MosdFrame(benchmark::State& state) { run_pcl(state, mosd_frame()); }
 
 void BM_Scenelab_FusedRoom1M_NormalsOnly(benchmark::State& state) {
@@ -97,6 +113,11 @@ void BM_Scenelab_FusedRoom1M_GraphOnly(benchmark::State& state) {
 
 BENCHMARK(BM_Scenelab_FusedRoom1M)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 BENCHMARK(BM_Pcl_FusedRoom1M)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+BENCHMARK(BM_Scenelab_SimOffice)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+BENCHMARK(BM_Scenelab_FusedRoom1M_PaperRule)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(3);
 BENCHMARK(BM_Scenelab_MosdFrame)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
 BENCHMARK(BM_Pcl_MosdFrame)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 BENCHMARK(BM_Scenelab_FusedRoom1M_NormalsOnly)

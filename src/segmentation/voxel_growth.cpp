@@ -236,12 +236,14 @@ std::vector<std::int32_t> grow(const Voxels& vx, const SegmentationParams& param
   const float c_local2 = c_local > 0.0f ? c_local * c_local : std::numeric_limits<float>::max();
   const float c_region2 = c_region > 0.0f ? c_region * c_region : std::numeric_limits<float>::max();
   std::vector<std::int32_t> label(nv, kNone);
-  std::vector<std::uint32_t> queue;
+  std::vector<std::uint32_t> queue, parent(nv);
   queue.reserve(nv);
+  const int ancestors = params.voxel_step_ancestors;
   std::int32_t rank = 0;
   for (std::uint32_t seed : order) {
     if (label[seed] != kNone) continue;
     label[seed] = rank;
+    parent[seed] = seed;
     PlaneSums sums;
     sums.add((vx.centroid[seed] - origin).cast<double>(), vx.normal[seed].cast<double>());
     Eigen::Vector3f region_normal = vx.normal[seed];
@@ -261,6 +263,19 @@ std::vector<std::int32_t> grow(const Voxels& vx, const SegmentationParams& param
         const Eigen::Vector3f dx = vx.centroid[q] - xp;
         const float t = tau(vx.depth[q]);
         if (std::abs(np.dot(dx)) > t || std::abs(nq.dot(dx)) > t) continue;
+        // The same step test against the voxels p was reached through (a step spread over
+        // several voxel pairs, as a 2 cm board on a wall, fails it there).
+        bool step = false;
+        for (std::uint32_t a = p, k = 0; k < static_cast<std::uint32_t>(ancestors); ++k) {
+          if (parent[a] == a) break;
+          a = parent[a];
+          const Eigen::Vector3f da = vx.centroid[q] - vx.centroid[a];
+          if (std::abs(vx.normal[a].dot(da)) > t) {
+            step = true;
+            break;
+          }
+        }
+        if (step) continue;
         if (colour) {
           const Eigen::Vector3f& cq = vx.colour[q];
           if ((cq - vx.colour[p]).squaredNorm() > c_local2) continue;
@@ -268,6 +283,7 @@ std::vector<std::int32_t> grow(const Voxels& vx, const SegmentationParams& param
           colour_sum += cq;
         }
         label[q] = rank;
+        parent[q] = p;
         queue.push_back(q);
         sums.add((vx.centroid[q] - origin).cast<double>(), nq.cast<double>());
         if (sums.m >= next_fit) {
@@ -330,11 +346,14 @@ std::vector<std::uint32_t> merge_segments(const Voxels& vx, const std::vector<st
   }
   // Candidate borders: at least kMinPairs voxel pairs, smooth on average and step-free.
   constexpr int kMinPairs = 3;
+  // A merge needs the mean step across the border below half of tau (growth's own test is
+  // per pair, at tau): fragments of one surface meet without a step, a board on a wall does not.
+  constexpr double kMergeStep = 0.5;
   const double cos_local = std::cos(params.voxel_local_angle_deg * M_PI / 180);
   const double cos_merge = std::cos(params.voxel_merge_angle_deg * M_PI / 180);
   std::vector<std::pair<std::uint64_t, int>> candidates;
   for (const auto& [key, c] : contacts) {
-    if (c.pairs < kMinPairs || c.dot < cos_local * c.pairs || c.step > c.tol) continue;
+    if (c.pairs < kMinPairs || c.dot < cos_local * c.pairs || c.step > kMergeStep * c.tol) continue;
     candidates.emplace_back(key, c.pairs);
   }
   // Longest borders first; ties by the key so that the order is fixed.

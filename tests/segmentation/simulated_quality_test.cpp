@@ -84,16 +84,16 @@ TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
         EXPECT_NE(g.edges[e].i, g.edges[e].j);
         EXPECT_LT(g.closest_distance[e], default_context_range(kind));
       }
-      // Regression floors (measured 0.85-0.97 pure, 46-142 segments; target 0.95 and 30-120).
-      EXPECT_GE(q.pure_point_fraction, 0.82) << kind << " seed " << seed;
-      EXPECT_LT(q.under_segmentation_error, 0.08) << kind << " seed " << seed;
+      // Regression floors (measured 0.897-0.968 pure, 59-151 segments; target 0.95, 30-120).
+      EXPECT_GE(q.pure_point_fraction, 0.87) << kind << " seed " << seed;
+      EXPECT_LT(q.under_segmentation_error, 0.07) << kind << " seed " << seed;
       EXPECT_GE(seg.num_segments, 30) << kind << " seed " << seed;
-      EXPECT_LE(seg.num_segments, 160) << kind << " seed " << seed;
+      EXPECT_LE(seg.num_segments, 170) << kind << " seed " << seed;
       sum_pure += q.pure_point_fraction;
       ++scenes;
     }
   std::cout << "mean pure-point share " << sum_pure / scenes << "\n";
-  EXPECT_GE(sum_pure / scenes, 0.88);
+  EXPECT_GE(sum_pure / scenes, 0.91);
 }
 
 }  // namespace

@@ -121,9 +121,13 @@ struct SegmentationParams {
   double voxel_normal_min_radius = 0.03;
   /// Step tolerance tau(d) = voxel_step_base + voxel_step_per_d2 * d^2 (metres): a neighbour q
   /// of p joins only when both |n_p . (q - p)| and |n_q . (q - p)| are below tau(d_q); a merge
-  /// needs the mean step across the shared border below tau.
+  /// needs the mean step across the shared border below tau / 2.
   double voxel_step_base = 0.006;
   double voxel_step_per_d2 = 0.002;
+  /// The step test is also applied between q and the last voxel_step_ancestors voxels on the
+  /// growth path to p (p's parent, grandparent, ...), so that a step spread over several voxels
+  /// (a 2.4 cm board on a wall at 1.5 cm voxels) is still seen. 0: only p.
+  int voxel_step_ancestors = 2;
   /// Smoothness between neighbouring voxels (the paper's rule, on voxel normals).
   double voxel_local_angle_deg = 15.0;
   /// Angle between a joining voxel's normal and the growing segment's plane fit: stops segments

@@ -88,6 +88,7 @@ inline void validate(const SegmentationParams& params) {
     fail("voxel_region_colour_distance", "must be finite and >= 0 (0: off)");
   if (!(params.voxel_merge_radius >= 0.0) || !std::isfinite(params.voxel_merge_radius))
     fail("voxel_merge_radius", "must be finite and >= 0");
+  if (params.voxel_step_ancestors < 0) fail("voxel_step_ancestors", "must be >= 0");
   if (!(params.voxel_absorb_score >= 0.0)) fail("voxel_absorb_score", "must be >= 0");
   if (params.voxel_min_segment_size < 1) fail("voxel_min_segment_size", "must be at least 1");
 }
