@@ -14,9 +14,9 @@ namespace scenelab {
 namespace {
 
 TEST(SlowSyntheticRoomQuality, PureSegmentsOnAFusedRoom) {
-  // 3 views of 640x480, depth noise sigma 0.0005 z^2, about 0.9 million points, default params.
-  // (With the 4-view room of the benchmark the defaults leak into one big segment: see
-  // docs/segmentation.md, "Known failure".)
+  // 3 views of 640x480, depth noise sigma 0.0005 z^2, about 0.9 million points, default params
+  // (a fused cloud: the voxel method). (With the 4-view room of the benchmark the per-point rule
+  // leaks into one big segment: see docs/segmentation.md, "Known failure of the per-point rule".)
   const Scene s = testing::fused_room(3, 640, 480, 0.0005);
   const Segmentation seg = segment_scene(s);
   const SegmentationQuality q = evaluate_segmentation(s.label, seg.segment);
