@@ -47,6 +47,7 @@ bool ends_with_pcd(const std::string& path) {
 }
 
 void run(const SegmentOptions& o) {
+  const GrowthMethod method = parse_method(o.method);
   std::error_code ec;
   if (!fs::exists(o.input, ec)) throw IoError("does not exist", o.input);
   const bool bundle = fs::is_directory(o.input, ec);
@@ -58,7 +59,7 @@ void run(const SegmentOptions& o) {
   params.normal_angle_deg = o.normal_angle_deg;
   params.min_segment_size = o.min_segment_size;
   params.seed = o.seed;
-  params.method = parse_method(o.method);
+  params.method = method;
   params.voxel_size = o.voxel_size;
   params.voxel_min_segment_size = o.voxel_min_segment_size;
   SegmentGraphParams graph_params;

@@ -87,6 +87,33 @@ TEST(CliSegment, BundleInBundleOut) {
   EXPECT_NE(bad.code, 0);
 }
 
+TEST(CliSegment, MethodChoice) {
+  test::TempDir dir;
+  Scene s = testing::fused_room(2, 160, 120, 0.001);
+  s.label.clear();
+  write_scene_bundle(s, dir.path() / "fused");
+  const std::string in = "'" + (dir.path() / "fused").string() + "'";
+  // auto: a fused two-view cloud gets the voxel method.
+  CliResult r = run_cli("segment " + in + " --out '" + (dir.path() / "a").string() +
+                        "' --json --voxel-size 0.04 --voxel-min-segment-size 30");
+  ASSERT_EQ(r.code, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["method"], "voxels");
+  EXPECT_GT(j["voxels"].get<int>(), 0);
+  EXPECT_GT(j["segments"].get<int>(), 1);
+  r = run_cli("segment " + in + " --out '" + (dir.path() / "b").string() +
+              "' --json --method points --distance-factor 0.04");
+  ASSERT_EQ(r.code, 0) << r.err;
+  j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["method"], "points");
+  EXPECT_EQ(j["voxels"].get<int>(), 0);
+  // An unknown method is a one-line error naming the option; nothing is written.
+  r = run_cli("segment " + in + " --out '" + (dir.path() / "c").string() + "' --method planes");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("--method"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir.path() / "c"));
+}
+
 TEST(CliSegment, AllNaNCloudIsATypedError) {
   test::TempDir dir;
   Scene s;

@@ -7,9 +7,12 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <iostream>
 #include <map>
 #include <set>
+#include <sstream>
+#include <string>
 
 #include "scenelab/graph/segment_graph.hpp"
 #include "scenelab/segmentation/quality.hpp"
@@ -46,11 +49,26 @@ TEST(SimParts, WallsAndFloorAreOnePartPerPlane) {
   EXPECT_LT(parts.size(), pieces.size());
 }
 
+/// Seeds 1-3 (the scenes the voxel method was tuned on) unless SCENELAB_SIM_SEEDS lists others
+/// ("4,5,6"): then the figures are printed and only the structural checks are asserted.
+std::vector<std::uint64_t> sim_seeds(bool& custom) {
+  const char* env = std::getenv("SCENELAB_SIM_SEEDS");
+  custom = env != nullptr && *env != '\0';
+  if (!custom) return {1, 2, 3};
+  std::vector<std::uint64_t> seeds;
+  std::stringstream in(env);
+  std::string item;
+  while (std::getline(in, item, ',')) seeds.push_back(std::stoull(item));
+  return seeds;
+}
+
 TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
   double sum_pure = 0.0;
   int scenes = 0;
+  bool custom = false;
+  const std::vector<std::uint64_t> seeds = sim_seeds(custom);
   for (const char* kind : {"office", "home"})
-    for (std::uint64_t seed : {1, 2, 3}) {
+    for (std::uint64_t seed : seeds) {
       sim::SimParams sp;
       sp.kind = kind;
       sp.seed = seed;
@@ -84,16 +102,19 @@ TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
         EXPECT_NE(g.edges[e].i, g.edges[e].j);
         EXPECT_LT(g.closest_distance[e], default_context_range(kind));
       }
+      sum_pure += q.pure_point_fraction;
+      ++scenes;
+      if (custom) continue;
       // Regression floors (measured 0.897-0.968 pure, 59-151 segments; target 0.95, 30-120).
       EXPECT_GE(q.pure_point_fraction, 0.87) << kind << " seed " << seed;
       EXPECT_LT(q.under_segmentation_error, 0.07) << kind << " seed " << seed;
       EXPECT_GE(seg.num_segments, 30) << kind << " seed " << seed;
       EXPECT_LE(seg.num_segments, 170) << kind << " seed " << seed;
-      sum_pure += q.pure_point_fraction;
-      ++scenes;
     }
   std::cout << "mean pure-point share " << sum_pure / scenes << "\n";
-  EXPECT_GE(sum_pure / scenes, 0.91);
+  if (!custom) {
+    EXPECT_GE(sum_pure / scenes, 0.91);
+  }
 }
 
 }  // namespace
