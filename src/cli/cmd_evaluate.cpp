@@ -69,6 +69,8 @@ void add_common(CLI::App* cmd, CommonOptions& o) {
       "--trainer", o.trainer,
       "ssvm (1-slack cutting plane, the paper's) or bcfw (block-coordinate Frank-Wolfe)");
   cmd->add_option("--passes", o.passes, "bcfw: passes over the training scenes");
+  cmd->add_option("--fold-threads", o.fold_threads,
+                  "folds run concurrently (MIP test inference runs them serially)");
   cmd->add_option(
       "--edge-scale", o.edge_scale,
       "weight of edge terms relative to node terms (default 1, the paper's; 0: nodes / edges)");

@@ -53,6 +53,11 @@ TEST(CornellEvaluateCli, RejectsBadArguments) {
   EXPECT_NE(status, 0);
   run("evaluate " + kOffice + " --variant node_only --features colour", &status);
   EXPECT_NE(status, 0);
+  for (const char* bad : {"--fold-threads 0", "--oracle crf", "--edge-scale -1", "--cache-size -1",
+                          "--oracle-max-nodes -2", "--assoc-edge-columns 999"}) {
+    run("evaluate " + kHome + " --variant parsimon --max-folds 1 --C 1 --passes 1 " + bad, &status);
+    EXPECT_NE(status, 0) << bad;
+  }
 }
 
 TEST(CornellHome, MaxClassMatchesThePaper) {
