@@ -70,7 +70,7 @@ def load(name):
     return json.load(open(p)) if os.path.exists(p) else None
 def fmt(j, key):
     return "%.2f" % j[key] if j else "-"
-lines = ["| features | model | office micro | office macroP | office macroR | home micro | home macroP | home macroR | home train s | home inference |",
+lines = ["| features | model | office micro | office macroP | office macroR | home micro | home macroP | home macroR | home wall s | home inference |",
          "|---|---|---|---|---|---|---|---|---|---|"]
 for row, (feats, nums) in paper.items():
     o, h = load("office-" + row), load("home-" + row)
@@ -83,7 +83,7 @@ for row, (feats, nums) in paper.items():
             h["inference"]["method"], h["inference"]["median_ms"], h["inference"]["max_ms"],
             h["qpbo_rounded"]["micro_precision"])
     lines.append("| %s | %s (ours) | %s | %s | %s |" % (feats, model, " | ".join(ours),
-                 "%.0f" % h["train_seconds"] if h else "-", inf))
+                 "%.0f" % h.get("wall_seconds", h["train_seconds"]) if h else "-", inf))
     lines.append("| %s | %s (paper) | %s | | |" % (feats, model, " | ".join("%.2f" % v for v in nums)))
 section = ["## Learning: the paper's table on the real Cornell data", "",
            "Regenerate: `bash scripts/paper-table.sh` (JSON per row in build/paper-table/). 4 folds:",
@@ -92,7 +92,8 @@ section = ["## Learning: the paper's table on the real Cornell data", "",
            "training scenes; C by 3-fold CV inside each training fold (never the test scenes). Node-only",
            "rows: `%s` (one label per node by the per-node argmax, which is the" % node_args,
            "MIP optimum without edges). Context rows: `%s`." % edge_args,
-           "\"home train s\" is the whole 4-fold run including C selection.", ""] + lines + [
+           "\"home wall s\": wall seconds of the whole 4-fold run (C selection, training, test",
+           "inference; folds on 2 threads), on the shared 2-core machine.", ""] + lines + [
            "", "Attributes (multi-label over the class attributes; node-only rows `--attributes %s`," % os.environ.get("ATTR_ARGS", "--C-grid 1 10 100 --epsilon 0.01 --max-iterations 300 --inference qpbo"),
            "the parsimon row `--attributes %s`; QPBO without the" % os.environ.get("ATTR_EDGE_ARGS", "--trainer bcfw --passes 100 --edge-scale 1 --assoc-edge-columns 360 --C-grid 3 30 --inference qpbo"),
            "one-label constraint; precision/recall over attribute indicators, fold-averaged; the",
