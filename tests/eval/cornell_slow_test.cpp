@@ -82,11 +82,34 @@ TEST(SlowCornellHome, OneFoldNodeOnlyAndParsimon) {
   EXPECT_GT(node.metrics.micro_precision, 38.0);  // max_class on fold 1: 29.1
   p.variant = "parsimon";
   p.train.max_iterations = 12;
+  // The 1-slack cutting plane capped at 12 iterations: with edge terms on the node scale
+  // (the default since session 2) it has not started to use them by then, so this smoke test of
+  // the cutting-plane path keeps session 1's nodes/edges scaling.
+  p.edge_scale = 0.0;
   const ExperimentReport ctx = run_experiment(ds, p);
   ASSERT_EQ(ctx.folds.size(), 1u);
   EXPECT_EQ(ctx.folds[0].iterations, 12);
   EXPECT_GT(ctx.metrics.micro_precision, 29.1);
   EXPECT_EQ(ctx.folds[0].inference_ms.size(), ds.folds[0].test.size());
+}
+
+TEST(SlowCornellHome, OneFoldParsimonWithBcfwBeatsNodeOnly) {
+  // The documented protocol (docs/learning.md) at a fixed C on fold 1: context must help.
+  const SegmentDataset ds = read_cornell(kHome);
+  ExperimentParams p;
+  p.max_folds = 1;
+  p.inference = "exact";
+  p.mip_time_limit_seconds = 10.0;
+  p.variant = "node_only";
+  p.C = 30.0;
+  const ExperimentReport node = run_experiment(ds, p);
+  p.variant = "parsimon";
+  p.trainer = "bcfw";
+  p.passes = 40;
+  p.assoc_edge_columns = 360;
+  const ExperimentReport ctx = run_experiment(ds, p);
+  ASSERT_EQ(ctx.folds.size(), 1u);
+  EXPECT_GT(ctx.metrics.micro_precision, node.metrics.micro_precision + 3.0);
 }
 
 }  // namespace
