@@ -299,6 +299,26 @@ bool put_lying_books(RoomBuilder& b, Surface& s, int max_books) {
   return true;
 }
 
+void put_wall_panels(RoomBuilder& b, int n, const WallPanelSpec& spec) {
+  Rng& rng = b.rng();
+  for (int k = 0; k < n; ++k) {
+    const int side = rng.uniform_int(0, 3);
+    const bool door = rng.bernoulli(spec.door_probability);
+    const double w = door ? spec.door_width : rng.uniform(spec.width_lo, spec.width_hi);
+    const double h = door ? 2.05 : rng.uniform(spec.height_lo, spec.height_hi);
+    const double len = b.wall_length(side);
+    if (len < w + 0.4) continue;
+    const double t = rng.uniform(0.2, len - w - 0.2);
+    const double z0 = door ? 0.0 : rng.uniform(spec.bottom_lo, spec.bottom_hi);
+    const Eigen::Isometry3d f = b.wall_frame(side, t, 0.0);
+    b.clutter(door ? "door" : spec.name,
+              local_pose(f, Eigen::Vector3d(0.5 * w, 0.5 * spec.thickness, z0 + 0.5 * h)),
+              Eigen::Vector3d(w, spec.thickness, h), door ? Material::kWood : Material::kPaper,
+              door ? pick(rng, woods()) : pick(rng, brights()));
+    if (door) b.occupy(footprint(f, 0.0, 0.0, w, 0.8));
+  }
+}
+
 bool put_small_clutter(RoomBuilder& b, Surface& s) {
   Rng& rng = b.rng();
   const int kind = rng.uniform_int(0, 4);

@@ -159,6 +159,19 @@ bool put_paper(RoomBuilder& b, Surface& s);
 bool put_lying_books(RoomBuilder& b, Surface& s, int max_books);
 bool put_small_clutter(RoomBuilder& b, Surface& s);
 
+/// Flat panels on walls: doors and (per kind) pictures or boards, unlabelled clutter that
+/// occludes the walls; a door also keeps its swing area free.
+struct WallPanelSpec {
+  const char* name = "picture";  ///< kind of a panel that is not a door
+  double door_probability = 0.4;
+  double door_width = 0.85;
+  double width_lo = 0.3, width_hi = 0.9;    ///< panel width
+  double height_lo = 0.3, height_hi = 0.7;  ///< panel height
+  double bottom_lo = 1.1, bottom_hi = 1.5;  ///< height of a panel's lower edge
+  double thickness = 0.03;
+};
+void put_wall_panels(RoomBuilder& b, int n, const WallPanelSpec& spec);
+
 void build_office(RoomBuilder& b, const RoomParams& params);
 void build_home(RoomBuilder& b, const RoomParams& params);
 

@@ -306,20 +306,7 @@ void home_clutter(RoomBuilder& b, int n) {
     }
   }
   // Pictures and doors on walls.
-  const int n_wall = rng.uniform_int(1, 3);
-  for (int i = 0; i < n_wall; ++i) {
-    const int side = rng.uniform_int(0, 3);
-    const bool door = rng.bernoulli(0.4);
-    const double w = door ? 0.85 : rng.uniform(0.3, 0.9), h = door ? 2.05 : rng.uniform(0.3, 0.7);
-    const double len = b.wall_length(side);
-    if (len < w + 0.4) continue;
-    const double t = rng.uniform(0.2, len - w - 0.2), z0 = door ? 0.0 : rng.uniform(1.1, 1.5);
-    const Eigen::Isometry3d f = b.wall_frame(side, t, 0.0);
-    b.clutter(door ? "door" : "picture", local_pose(f, Vector3d(0.5 * w, 0.015, z0 + 0.5 * h)),
-              Vector3d(w, 0.03, h), door ? Material::kWood : Material::kPaper,
-              door ? pick(rng, woods()) : pick(rng, brights()));
-    if (door) b.occupy(footprint(f, 0.0, 0.0, w, 0.8));
-  }
+  put_wall_panels(b, rng.uniform_int(1, 3), WallPanelSpec{});
 }
 
 }  // namespace

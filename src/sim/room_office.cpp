@@ -237,25 +237,6 @@ void floor_clutter(RoomBuilder& b, int n) {
   }
 }
 
-// Flat things on walls (whiteboard, poster, door, notice board): unlabelled, they occlude walls.
-void wall_clutter(RoomBuilder& b, int n) {
-  Rng& rng = b.rng();
-  for (int i = 0; i < n; ++i) {
-    const int side = rng.uniform_int(0, 3);
-    const double len = b.wall_length(side);
-    const bool door = rng.bernoulli(0.35);
-    const double w = door ? 0.9 : rng.uniform(0.5, 1.5), h = door ? 2.05 : rng.uniform(0.4, 1.0);
-    if (len < w + 0.4) continue;
-    const double t = rng.uniform(0.2, len - w - 0.2);
-    const double z0 = door ? 0.0 : rng.uniform(0.9, 1.3);
-    const Eigen::Isometry3d f = b.wall_frame(side, t, 0.0);
-    b.clutter(door ? "door" : "board", local_pose(f, Vector3d(0.5 * w, 0.012, z0 + 0.5 * h)),
-              Vector3d(w, 0.024, h), door ? Material::kWood : Material::kPaper,
-              door ? pick(rng, woods()) : pick(rng, brights()));
-    if (door) b.occupy(footprint(f, 0.0, 0.0, w, 0.8));
-  }
-}
-
 }  // namespace
 
 void build_office(RoomBuilder& b, const RoomParams& params) {
@@ -273,7 +254,19 @@ void build_office(RoomBuilder& b, const RoomParams& params) {
   b.occupy(Rect{room.robot_xy.x() - 0.55, room.robot_xy.y() - 0.55, room.robot_xy.x() + 0.55,
                 room.robot_xy.y() + 0.55});
   const double clutter = params.clutter;
-  wall_clutter(b, static_cast<int>(std::round(rng.uniform(0.5, 2.5) * clutter)));
+  // Flat things on walls (whiteboard, poster, door, notice board): unlabelled, they occlude walls.
+  WallPanelSpec boards;
+  boards.name = "board";
+  boards.door_probability = 0.35;
+  boards.door_width = 0.9;
+  boards.width_lo = 0.5;
+  boards.width_hi = 1.5;
+  boards.height_lo = 0.4;
+  boards.height_hi = 1.0;
+  boards.bottom_lo = 0.9;
+  boards.bottom_hi = 1.3;
+  boards.thickness = 0.024;
+  put_wall_panels(b, static_cast<int>(std::round(rng.uniform(0.5, 2.5) * clutter)), boards);
 
   const int n_desks = rng.bernoulli(0.3) ? 1 : (rng.bernoulli(0.65) ? 2 : 3);
   std::vector<Desk> desks;
