@@ -12,8 +12,6 @@
 #include <random>
 
 #include "scenelab/core/error.hpp"
-#include "scenelab/inference/exact.hpp"
-#include "scenelab/inference/qpbo.hpp"
 
 namespace scenelab {
 
@@ -40,7 +38,13 @@ TrainResult train_bcfw(Model& model, const std::vector<TrainingExample>& example
   double l = 0.0;
   Eigen::VectorXd v_avg = Eigen::VectorXd::Zero(D);
   long long steps = 0;
-  QpboSolver qpbo;
+  OracleOptions options;
+  options.node_only_constraint = params.node_only_constraint;
+  options.round = params.round_oracle;
+  options.exact = params.exact_oracle;
+  options.exact_time_limit = params.exact_time_limit;
+  options.exact_max_nodes = params.exact_max_nodes;
+  const SeparationOracle oracle = default_oracle(model, options);
   std::mt19937_64 rng(params.seed);
   std::vector<int> order(static_cast<std::size_t>(n));
   std::iota(order.begin(), order.end(), 0);
@@ -100,26 +104,7 @@ TrainResult train_bcfw(Model& model, const std::vector<TrainingExample>& example
       const TrainingExample& ex = examples[static_cast<std::size_t>(i)];
       model.w = w0 + v;
       const Energy energy = loss_augmented_energy(model, ex);
-      Labeling ybar;
-      if (model.groups.empty() || energy.num_edges() == 0) {
-        ybar = solve_without_edges(energy, params.node_only_constraint);
-      } else if (params.exact_oracle) {
-        ExactParams xp;
-        xp.time_limit_seconds = params.exact_time_limit;
-        xp.max_nodes = params.exact_max_nodes;
-        ybar = solve_exact(energy, xp);
-        ybar.y.setZero();
-        for (std::size_t r = 0; r < ybar.label.size(); ++r)
-          if (ybar.label[r] >= 0) ybar.y(static_cast<Eigen::Index>(r), ybar.label[r]) = 1.0;
-      } else {
-        ybar = qpbo.solve(energy);
-        if (params.round_oracle) {
-          const std::vector<int> labels = round_to_one_label(ybar, energy);
-          ybar.y.setZero();
-          for (std::size_t r = 0; r < labels.size(); ++r)
-            if (labels[r] >= 0) ybar.y(static_cast<Eigen::Index>(r), labels[r]) = 1.0;
-        }
-      }
+      const Labeling ybar = oracle(energy);
       psi.setZero();
       add_psi_difference(model, ex.scene, ex.y, ybar.y, energy, 1.0, psi);
       const double delta = hamming_loss(ex.y, ybar.y, ex.node_weight);

@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "scenelab/core/error.hpp"
+#include "scenelab/inference/exact.hpp"
 #include "scenelab/inference/qpbo.hpp"
 #include "scenelab/learning/dual_qp.hpp"
 
@@ -111,6 +112,31 @@ Labeling solve_without_edges(const Energy& energy, LabelConstraint constraint) {
   out.stats.objective = energy.evaluate(out.y);
   out.stats.bound = out.stats.objective;
   return out;
+}
+
+SeparationOracle default_oracle(const Model& model, const OracleOptions& options) {
+  const LabelConstraint c = options.node_only_constraint;
+  if (model.groups.empty()) return [c](const Energy& e) { return solve_without_edges(e, c); };
+  return [options](const Energy& e) {
+    if (e.num_edges() == 0) return solve_without_edges(e, options.node_only_constraint);
+    Labeling lab;
+    if (options.exact) {
+      ExactParams xp;
+      xp.time_limit_seconds = options.exact_time_limit;
+      xp.max_nodes = options.exact_max_nodes;
+      lab = solve_exact(e, xp);
+    } else {
+      thread_local QpboSolver solver;  // keeps its flow-graph buffers between calls
+      lab = solver.solve(e);
+      if (!options.round) return lab;
+      lab.label = round_to_one_label(lab, e);
+    }
+    lab.y.setZero();
+    for (int i = 0; i < e.num_nodes; ++i)
+      if (lab.label[static_cast<std::size_t>(i)] >= 0)
+        lab.y(i, lab.label[static_cast<std::size_t>(i)]) = 1.0;
+    return lab;
+  };
 }
 
 void add_psi_difference(const Model& model, const PreparedScene& scene, const Eigen::MatrixXd& y,
@@ -232,27 +258,10 @@ TrainResult train_ssvm(Model& model, const std::vector<TrainingExample>& example
   };
   SeparationOracle oracle = params.oracle;
   if (!oracle) {
-    if (model.groups.empty()) {
-      const LabelConstraint c = params.node_only_constraint;
-      oracle = [c](const Energy& e) { return solve_without_edges(e, c); };
-    } else {
-      if (params.round_oracle) {
-        oracle = [](const Energy& e) {
-          Labeling lab = solve_qpbo(e);
-          lab.label = round_to_one_label(lab, e);
-          lab.y.setZero();
-          for (int i = 0; i < e.num_nodes; ++i)
-            if (lab.label[static_cast<std::size_t>(i)] >= 0)
-              lab.y(i, lab.label[static_cast<std::size_t>(i)]) = 1.0;
-          return lab;
-        };
-      } else {
-        oracle = [](const Energy& e) {
-          thread_local QpboSolver solver;  // keeps its flow-graph buffers between calls
-          return solver.solve(e);
-        };
-      }
-    }
+    OracleOptions options;
+    options.node_only_constraint = params.node_only_constraint;
+    options.round = params.round_oracle;
+    oracle = default_oracle(model, options);
   }
   Eigen::VectorXd w0 = Eigen::VectorXd::Zero(model.num_weights());
   if (params.prior.size() > 0) {

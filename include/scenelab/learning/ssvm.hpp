@@ -105,4 +105,18 @@ TrainResult train_ssvm(Model& model, const std::vector<TrainingExample>& example
 /// Default oracle: per-node exact maximisation for an energy without edges under `constraint`.
 Labeling solve_without_edges(const Energy& energy, LabelConstraint constraint);
 
+/// Which loss-augmented inference the trainers' default oracle runs.
+struct OracleOptions {
+  LabelConstraint node_only_constraint = LabelConstraint::any;  ///< energies without edges
+  bool round = false;  ///< QPBO rounded to one label per node (integral y)
+  bool exact = false;  ///< solve_exact, one label per node, with the budget below
+  double exact_time_limit = 0.0;
+  long long exact_max_nodes = 0;
+};
+
+/// The trainers' default separation oracle: the per-node maximisation for a model or an energy
+/// without edges, else QPBO's relaxation (half-integral y; one solver per thread keeps its
+/// buffers), rounded or exact as `options` say. Safe to call from several threads.
+SeparationOracle default_oracle(const Model& model, const OracleOptions& options);
+
 }  // namespace scenelab
