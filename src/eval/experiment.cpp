@@ -253,6 +253,30 @@ Eigen::MatrixXd predict_multilabel(const Model& model, const SegmentScene& scene
 
 namespace {
 
+// Runs job(0..jobs-1) on `threads` threads (the caller's included), each job once; the first
+// exception stops the remaining jobs and is rethrown. Jobs write their results by index, so the
+// outcome does not depend on the schedule.
+template <typename Job>
+void run_jobs(int jobs, int threads, const Job& job) {
+  threads = std::max(1, std::min(threads, jobs));
+  std::atomic<int> next{0};
+  std::vector<std::exception_ptr> errors(static_cast<std::size_t>(threads));
+  auto worker = [&](int t) {
+    try {
+      for (int j = next++; j < jobs; j = next++) job(j);
+    } catch (...) {
+      errors[static_cast<std::size_t>(t)] = std::current_exception();
+      next = jobs;
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(worker, t);
+  worker(0);
+  for (auto& th : pool) th.join();
+  for (const auto& e : errors)
+    if (e) std::rethrow_exception(e);
+}
+
 double accuracy(const Model& model, const SegmentDataset& dataset, const std::vector<int>& test,
                 const ExperimentParams& params, const std::string& method) {
   long correct = 0, total = 0;
@@ -295,32 +319,17 @@ double select_C(const SegmentDataset& dataset, const std::vector<int>& train,
   ExperimentParams inner = params;
   if (threads > 1) inner.train.threads = 1;
   std::vector<double> acc(static_cast<std::size_t>(jobs), 0.0);
-  std::vector<std::exception_ptr> errors(static_cast<std::size_t>(threads));
-  std::atomic<int> next{0};
-  auto worker = [&](int t) {
-    try {
-      for (int job = next++; job < jobs; job = next++) {
-        const double C = params.C_grid[static_cast<std::size_t>(job / k)];
-        const int f = job % k;
-        std::vector<int> inner_train, inner_test;
-        const int n = static_cast<int>(train.size());
-        for (int s = 0; s < n; ++s)
-          (s >= f * n / k && s < (f + 1) * n / k ? inner_test : inner_train)
-              .push_back(train[static_cast<std::size_t>(s)]);
-        const Model model = train_on(dataset, inner_train, inner, C);
-        acc[static_cast<std::size_t>(job)] = accuracy(model, dataset, inner_test, inner, method);
-      }
-    } catch (...) {
-      errors[static_cast<std::size_t>(t)] = std::current_exception();
-      next = jobs;
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(worker, t);
-  worker(0);
-  for (auto& th : pool) th.join();
-  for (const auto& e : errors)
-    if (e) std::rethrow_exception(e);
+  run_jobs(jobs, threads, [&](int job) {
+    const double C = params.C_grid[static_cast<std::size_t>(job / k)];
+    const int f = job % k;
+    std::vector<int> inner_train, inner_test;
+    const int n = static_cast<int>(train.size());
+    for (int s = 0; s < n; ++s)
+      (s >= f * n / k && s < (f + 1) * n / k ? inner_test : inner_train)
+          .push_back(train[static_cast<std::size_t>(s)]);
+    const Model model = train_on(dataset, inner_train, inner, C);
+    acc[static_cast<std::size_t>(job)] = accuracy(model, dataset, inner_test, inner, method);
+  });
   double best_C = params.C_grid[0], best = -1.0;
   for (int g = 0; g < G; ++g) {
     double sum = 0.0;
@@ -436,24 +445,7 @@ ExperimentReport run_experiment(const SegmentDataset& dataset, const ExperimentP
                    fr.metrics_qpbo.micro_precision);
     reports[static_cast<std::size_t>(f)] = std::move(fr);
   };
-  {
-    std::atomic<int> next{0};
-    std::vector<std::exception_ptr> errors(static_cast<std::size_t>(fold_threads));
-    auto worker = [&](int t) {
-      try {
-        for (int f = next++; f < nfolds; f = next++) run_fold(f);
-      } catch (...) {
-        errors[static_cast<std::size_t>(t)] = std::current_exception();
-        next = nfolds;
-      }
-    };
-    std::vector<std::thread> pool;
-    for (int t = 1; t < fold_threads; ++t) pool.emplace_back(worker, t);
-    worker(0);
-    for (auto& th : pool) th.join();
-    for (const auto& e : errors)
-      if (e) std::rethrow_exception(e);
-  }
+  run_jobs(nfolds, fold_threads, run_fold);
   report.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   for (FoldReport& fr : reports) {

@@ -127,16 +127,26 @@ TEST(Experiment, TestScenesDoNotTouchTraining) {
             a.features.node_binning.thresholds);
 }
 
-TEST(Experiment, ParallelCSelectionMatchesTheSerialOne) {
+// A small noisy synthetic dataset and the BCFW parsimon protocol, for the concurrency tests.
+SegmentDataset noisy_dataset() {
   testing::SyntheticParams sp;
   sp.scenes = 8;
   sp.noise = 0.6;
-  const auto ds = testing::synthetic_dataset(sp);
+  return testing::synthetic_dataset(sp);
+}
+
+ExperimentParams bcfw_parsimon(int passes) {
   ExperimentParams p;
   p.variant = "parsimon";
   p.trainer = "bcfw";
-  p.passes = 20;
+  p.passes = passes;
   p.inference = "exact";
+  return p;
+}
+
+TEST(Experiment, ParallelCSelectionMatchesTheSerialOne) {
+  const auto ds = noisy_dataset();
+  ExperimentParams p = bcfw_parsimon(20);
   p.C_grid = {0.1, 1.0, 10.0};
   p.inner_folds = 3;
   const auto folds = make_folds(ds, 4);
@@ -155,15 +165,8 @@ TEST(Experiment, ParallelCSelectionMatchesTheSerialOne) {
 }
 
 TEST(Experiment, ConcurrentFoldsGiveTheSerialReport) {
-  testing::SyntheticParams sp;
-  sp.scenes = 8;
-  sp.noise = 0.6;
-  const auto ds = testing::synthetic_dataset(sp);
-  ExperimentParams p;
-  p.variant = "parsimon";
-  p.trainer = "bcfw";
-  p.passes = 15;
-  p.inference = "exact";
+  const auto ds = noisy_dataset();
+  ExperimentParams p = bcfw_parsimon(15);
   p.C_grid = {0.3, 3.0};
   p.fold_threads = 1;
   const ExperimentReport a = run_experiment(ds, p);
