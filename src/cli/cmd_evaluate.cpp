@@ -27,6 +27,8 @@ struct CommonOptions {
   double epsilon = 1e-3;
   int threads = 2;
   bool given_binning = false;
+  std::vector<int> node_bins;
+  std::vector<int> node_bins_grid;
   bool attributes = false;
   bool progress = false;
   bool round_oracle = false;
@@ -58,6 +60,11 @@ void add_common(CLI::App* cmd, CommonOptions& o) {
   cmd->add_option("--threads", o.threads, "separation-oracle threads");
   cmd->add_flag("--given-binning", o.given_binning,
                 "use the dataset's binned node columns instead of binning per fold");
+  cmd->add_option("--node-bins-grid", o.node_bins_grid,
+                  "node bins tried by the inner cross-validation, jointly with C");
+  cmd->add_option("--node-bins", o.node_bins,
+                  "bins per raw node feature when binning per fold; several values: merged\n"
+                  "multi-resolution thresholds (default: 10)");
   cmd->add_flag("--attributes", o.attributes,
                 "multi-label training and prediction over the class attributes");
   cmd->add_flag("--progress", o.progress, "per-iteration progress on stderr");
@@ -132,6 +139,12 @@ ExperimentParams to_params(const CommonOptions& o) {
   p.node_only_C = o.node_C;
   if (o.one_label_node_only) p.train.node_only_constraint = LabelConstraint::exactly_one;
   p.rebin_nodes = !o.given_binning;
+  for (int b : o.node_bins)
+    if (b < 1) throw InvalidArgument("--node-bins values must be positive");
+  for (int b : o.node_bins_grid)
+    if (b < 1) throw InvalidArgument("--node-bins-grid values must be positive");
+  p.node_bins_grid = o.node_bins_grid;
+  p.node_bins = o.node_bins;
   p.label_space = o.attributes ? LabelSpace::attributes : LabelSpace::classes;
   (void)cornell_feature_subset(p.features);
   if (p.variant != "max_class") (void)parse_variant(p.variant);
@@ -194,10 +207,15 @@ void run_evaluate(const CommonOptions& o, int folds, int max_folds, const std::s
   nlohmann::json fold_list = nlohmann::json::array();
   for (const auto& f : r.folds) {
     nlohmann::json cs = nlohmann::json::array();
-    for (const auto& [C, s] : f.c_scores) cs.push_back({C, s});
+    for (std::size_t c = 0; c < f.c_scores.size(); ++c) {
+      nlohmann::json entry = {f.c_scores[c].first, f.c_scores[c].second};
+      if (c < f.c_scores_bins.size() && f.c_scores_bins[c] > 0) entry.push_back(f.c_scores_bins[c]);
+      cs.push_back(entry);
+    }
     fold_list.push_back({{"fold", f.fold},
                          {"C", f.C},
                          {"inner_cv", cs},
+                         {"node_bins", f.node_bins},
                          {"iterations", f.iterations},
                          {"converged", f.converged},
                          {"train_seconds", f.train_seconds},
@@ -256,8 +274,10 @@ const Registration kTrain{
         const SegmentDataset dataset = read_cornell(o->dataset);
         std::vector<int> all(dataset.scenes.size());
         for (std::size_t s = 0; s < all.size(); ++s) all[s] = static_cast<int>(s);
-        std::vector<std::pair<double, double>> scores;
-        const double C = p.C > 0.0 ? p.C : select_C(dataset, all, p, &scores);
+        const Selection sel = select_hyperparameters(dataset, all, p);
+        const double C = sel.C;
+        p.node_bins_grid.clear();
+        if (!sel.node_bins.empty()) p.node_bins = sel.node_bins;
         TrainResult rec;
         const Model model = train_on(dataset, all, p, C, &rec);
         save_model(model, *out);

@@ -113,7 +113,8 @@ Model make_fold_model(const SegmentDataset& dataset, const std::vector<int>& tra
     }
     std::vector<const Eigen::MatrixXd*> ptrs;
     for (const auto& c : cols) ptrs.push_back(&c);
-    fs.node_binning = fit_binning(ptrs, dataset.bins_per_feature);
+    fs.node_binning = params.node_bins.empty() ? fit_binning(ptrs, dataset.bins_per_feature)
+                                               : fit_binning(ptrs, params.node_bins);
   }
   fs.num_edge_columns = static_cast<int>(first.edge_features.cols());
   fs.num_assoc_edge_columns =
@@ -301,49 +302,81 @@ double accuracy(const Model& model, const SegmentDataset& dataset, const std::ve
 
 }  // namespace
 
-double select_C(const SegmentDataset& dataset, const std::vector<int>& train,
-                const ExperimentParams& params, std::vector<std::pair<double, double>>* scores) {
-  if (params.C_grid.empty()) throw InvalidArgument("empty C grid");
-  if (params.C_grid.size() == 1) return params.C_grid[0];
+Selection select_hyperparameters(const SegmentDataset& dataset, const std::vector<int>& train,
+                                 const ExperimentParams& params) {
+  std::vector<double> Cs = params.C > 0.0 ? std::vector<double>{params.C} : params.C_grid;
+  if (Cs.empty()) throw InvalidArgument("empty C grid");
+  std::vector<int> bins =
+      params.node_bins_grid.size() > 1 ? params.node_bins_grid : std::vector<int>{0};
+  for (int b : bins)
+    if (b < 0) throw InvalidArgument("node bins must be positive, got " + std::to_string(b));
+  Selection out;
+  out.C = Cs[0];
+  if (bins[0] > 0) out.node_bins = {bins[0]};
   const int k = std::min<int>(params.inner_folds, static_cast<int>(train.size()));
-  if (k < 2) return params.C_grid[0];
+  const int G = static_cast<int>(Cs.size() * bins.size());
+  if (G == 1 || k < 2) return out;
   // Inner inference: the test-time solver's optimum (exact for mip and exact: both return the
   // one-label MAP), or QPBO-rounded when the test folds use QPBO.
   const std::string method = params.inference == "qpbo" ? "qpbo" : "exact";
-  const int G = static_cast<int>(params.C_grid.size());
   const int jobs = G * k;
-  // The (C, inner fold) trainings are independent: run them on params.train.threads threads,
-  // each training single-threaded. Results are written by job index, so the choice does not
-  // depend on the thread schedule.
+  // The (candidate, inner fold) trainings are independent: run them on params.train.threads
+  // threads, each training single-threaded. Results are written by job index, so the choice
+  // does not depend on the thread schedule.
   const int threads = std::max(1, std::min(params.train.threads, jobs));
   ExperimentParams inner = params;
   if (threads > 1) inner.train.threads = 1;
+  inner.node_bins_grid.clear();
+  auto candidate = [&](int g) {
+    Selection::Candidate c;
+    c.node_bins = bins[static_cast<std::size_t>(g) / Cs.size()];
+    c.C = Cs[static_cast<std::size_t>(g) % Cs.size()];
+    return c;
+  };
   std::vector<double> acc(static_cast<std::size_t>(jobs), 0.0);
   run_jobs(jobs, threads, [&](int job) {
-    const double C = params.C_grid[static_cast<std::size_t>(job / k)];
+    const Selection::Candidate c = candidate(job / k);
     const int f = job % k;
     std::vector<int> inner_train, inner_test;
     const int n = static_cast<int>(train.size());
     for (int s = 0; s < n; ++s)
       (s >= f * n / k && s < (f + 1) * n / k ? inner_test : inner_train)
           .push_back(train[static_cast<std::size_t>(s)]);
-    const Model model = train_on(dataset, inner_train, inner, C);
-    acc[static_cast<std::size_t>(job)] = accuracy(model, dataset, inner_test, inner, method);
+    ExperimentParams p = inner;
+    if (c.node_bins > 0) p.node_bins = {c.node_bins};
+    const Model model = train_on(dataset, inner_train, p, c.C);
+    acc[static_cast<std::size_t>(job)] = accuracy(model, dataset, inner_test, p, method);
   });
-  double best_C = params.C_grid[0], best = -1.0;
+  double best = -1.0;
   for (int g = 0; g < G; ++g) {
     double sum = 0.0;
     for (int f = 0; f < k; ++f) sum += acc[static_cast<std::size_t>(g * k + f)];
-    const double C = params.C_grid[static_cast<std::size_t>(g)];
-    const double score = sum / k;
-    if (scores) scores->emplace_back(C, score);
-    if (params.train.progress) std::fprintf(stderr, "C %.4g inner-CV accuracy %.4f\n", C, score);
-    if (score > best + 1e-12) {
-      best = score;
-      best_C = C;
+    Selection::Candidate c = candidate(g);
+    c.accuracy = sum / k;
+    out.candidates.push_back(c);
+    if (params.train.progress)
+      std::fprintf(stderr, "C %.4g node bins %d inner-CV accuracy %.4f\n", c.C, c.node_bins,
+                   c.accuracy);
+    if (c.accuracy > best + 1e-12) {
+      best = c.accuracy;
+      out.C = c.C;
+      out.node_bins.clear();
+      if (c.node_bins > 0) out.node_bins = {c.node_bins};
     }
   }
-  return best_C;
+  return out;
+}
+
+double select_C(const SegmentDataset& dataset, const std::vector<int>& train,
+                const ExperimentParams& params, std::vector<std::pair<double, double>>* scores) {
+  if (params.C_grid.empty()) throw InvalidArgument("empty C grid");
+  ExperimentParams p = params;
+  p.C = 0.0;
+  p.node_bins_grid.clear();
+  const Selection sel = select_hyperparameters(dataset, train, p);
+  if (scores)
+    for (const auto& c : sel.candidates) scores->emplace_back(c.C, c.accuracy);
+  return sel.C;
 }
 
 ExperimentReport run_experiment(const SegmentDataset& dataset, const ExperimentParams& params) {
@@ -387,10 +420,19 @@ ExperimentReport run_experiment(const SegmentDataset& dataset, const ExperimentP
           if (l >= 0) ++count[static_cast<std::size_t>(l)];
       majority = static_cast<int>(std::max_element(count.begin(), count.end()) - count.begin());
     } else {
-      fr.C = params.C > 0.0 ? params.C : select_C(dataset, fold.train, params, &fr.c_scores);
+      const Selection sel = select_hyperparameters(dataset, fold.train, params);
+      fr.C = sel.C;
+      for (const auto& c : sel.candidates) {
+        fr.c_scores.emplace_back(c.C, c.accuracy);
+        fr.c_scores_bins.push_back(c.node_bins);
+      }
+      ExperimentParams chosen = params;
+      chosen.node_bins_grid.clear();
+      if (!sel.node_bins.empty()) chosen.node_bins = sel.node_bins;
+      fr.node_bins = chosen.node_bins;
       TrainResult rec;
       const auto fit_start = std::chrono::steady_clock::now();
-      model = train_on(dataset, fold.train, params, fr.C, &rec);
+      model = train_on(dataset, fold.train, chosen, fr.C, &rec);
       fr.fit_seconds =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - fit_start).count();
       fr.iterations = static_cast<int>(rec.history.size());

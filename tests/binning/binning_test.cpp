@@ -2,6 +2,8 @@
 // indicators cumulative, errors on bad input.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "scenelab/binning/binning.hpp"
 #include "scenelab/core/error.hpp"
 
@@ -47,6 +49,37 @@ TEST(Binning, FitOnSeveralMatricesEqualsConcatenation) {
   const Binning b1 = fit_binning(std::vector<const Eigen::MatrixXd*>{&a, &c}, 3),
                 b2 = fit_binning(all, 3);
   EXPECT_EQ(b1.thresholds, b2.thresholds);
+}
+
+TEST(Binning, MultiResolutionMergesTheScales) {
+  Eigen::MatrixXd raw(40, 2);
+  for (int r = 0; r < 40; ++r) {
+    raw(r, 0) = (r * 7) % 40;  // 0..39, shuffled
+    raw(r, 1) = r % 3;         // heavy ties
+  }
+  const std::vector<const Eigen::MatrixXd*> ptrs{&raw};
+  const Binning merged = fit_binning(ptrs, std::vector<int>{2, 4, 8});
+  EXPECT_EQ(merged.bins_per_feature, 14);
+  for (int f = 0; f < 2; ++f) {
+    std::vector<double> want;
+    for (int bins : {2, 4, 8}) {
+      const std::vector<double> th = fit_binning(raw, bins).thresholds[static_cast<std::size_t>(f)];
+      want.insert(want.end(), th.begin(), th.end());
+    }
+    std::sort(want.begin(), want.end());
+    EXPECT_EQ(merged.thresholds[static_cast<std::size_t>(f)], want);
+  }
+  // Cumulative and nondecreasing across the merged thresholds; a shared threshold (the median
+  // of feature 0 is a threshold of every scale) gives identical columns.
+  const Eigen::MatrixXd x = apply_binning(merged, raw);
+  ASSERT_EQ(x.cols(), 28);
+  for (int r = 0; r < 40; ++r)
+    for (int k = 0; k + 1 < 14; ++k) EXPECT_LE(x(r, k), x(r, k + 1));
+  int median_columns = 0;
+  for (double t : merged.thresholds[0]) median_columns += t == fit_binning(raw, 2).thresholds[0][0];
+  EXPECT_EQ(median_columns, 3);
+  EXPECT_THROW(fit_binning(ptrs, std::vector<int>{}), InvalidArgument);
+  EXPECT_THROW(fit_binning(ptrs, std::vector<int>{4, 0}), InvalidArgument);
 }
 
 TEST(Binning, RejectsBadInput) {

@@ -54,7 +54,8 @@ TEST(CornellEvaluateCli, RejectsBadArguments) {
   run("evaluate " + kOffice + " --variant node_only --features colour", &status);
   EXPECT_NE(status, 0);
   for (const char* bad : {"--fold-threads 0", "--oracle crf", "--edge-scale -1", "--cache-size -1",
-                          "--oracle-max-nodes -2", "--assoc-edge-columns 999"}) {
+                          "--oracle-max-nodes -2", "--assoc-edge-columns 999", "--node-bins 0",
+                          "--node-bins-grid 10 -1"}) {
     run("evaluate " + kHome + " --variant parsimon --max-folds 1 --C 1 --passes 1 " + bad, &status);
     EXPECT_NE(status, 0) << bad;
   }

@@ -127,6 +127,56 @@ TEST(Experiment, TestScenesDoNotTouchTraining) {
             a.features.node_binning.thresholds);
 }
 
+TEST(Experiment, InnerCvChoosesNodeBinsFromTheTrainingScenesOnly) {
+  testing::SyntheticParams sp;
+  sp.scenes = 8;
+  sp.noise = 0.5;
+  const auto ds = testing::synthetic_dataset(sp);
+  ExperimentParams p;
+  p.variant = "node_only";
+  p.C_grid = {0.1, 10.0};
+  p.node_bins_grid = {3, 10};
+  p.inner_folds = 2;
+  const auto folds = make_folds(ds, 4);
+  const Fold& fold = folds[2];
+  SegmentDataset changed = ds;
+  for (int s : fold.test) {
+    changed.scenes[s].raw_node_features.array() *= -3.0;
+    for (int& l : changed.scenes[s].labels) l = (l + 2) % 3;
+  }
+  const Selection a = select_hyperparameters(ds, fold.train, p),
+                  b = select_hyperparameters(changed, fold.train, p);
+  ASSERT_EQ(a.candidates.size(), 4u);  // every (bins, C) pair, bins-major
+  EXPECT_EQ(a.candidates[0].node_bins, 3);
+  EXPECT_EQ(a.candidates[3].node_bins, 10);
+  EXPECT_EQ(a.candidates[1].C, 10.0);
+  ASSERT_EQ(a.node_bins.size(), 1u);
+  EXPECT_TRUE(a.node_bins[0] == 3 || a.node_bins[0] == 10);
+  double best = 0.0;
+  for (const auto& c : a.candidates) best = std::max(best, c.accuracy);
+  bool chosen_is_best = false;
+  for (const auto& c : a.candidates)
+    chosen_is_best |= c.C == a.C && c.node_bins == a.node_bins[0] && c.accuracy == best;
+  EXPECT_TRUE(chosen_is_best);
+  EXPECT_EQ(a.C, b.C);
+  EXPECT_EQ(a.node_bins, b.node_bins);
+  for (std::size_t c = 0; c < a.candidates.size(); ++c)
+    EXPECT_EQ(a.candidates[c].accuracy, b.candidates[c].accuracy);
+  // The fold report states the binning its final model used, and that model has it.
+  p.max_folds = 1;
+  const ExperimentReport r = run_experiment(ds, p);
+  ASSERT_EQ(r.folds.size(), 1u);
+  EXPECT_EQ(r.folds[0].c_scores.size(), 4u);
+  EXPECT_EQ(r.folds[0].c_scores_bins.size(), 4u);
+  ASSERT_EQ(r.folds[0].node_bins.size(), 1u);
+  ExperimentParams fixed = p;
+  fixed.node_bins_grid.clear();
+  fixed.node_bins = r.folds[0].node_bins;
+  EXPECT_EQ(
+      make_fold_model(ds, make_folds(ds, 4)[0].train, fixed).features.node_binning.bins_per_feature,
+      r.folds[0].node_bins[0]);
+}
+
 // A small noisy synthetic dataset and the BCFW parsimon protocol, for the concurrency tests.
 SegmentDataset noisy_dataset() {
   testing::SyntheticParams sp;

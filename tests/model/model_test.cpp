@@ -123,11 +123,10 @@ TEST(Model, PrepareSceneRejectsMismatchedColumns) {
   EXPECT_THROW(prepare_scene(m, bad), InvalidArgument);
 }
 
-TEST(ModelFile, RoundTripKeepsEverything) {
-  const auto ds = testing::synthetic_dataset({});
+void expect_round_trip(const SegmentDataset& ds, const Binning& binning) {
   FeatureSpec fs = spec_for(ds);
   fs.node_given_binned = false;
-  fs.node_binning = fit_binning(ds.scenes[0].raw_node_features, 10);
+  fs.node_binning = binning;
   Model m = make_model(Variant::parsimon, LabelSpace::classes, ds.label_set, fs, true, 0.125);
   std::mt19937 rng(4);
   std::normal_distribution<double> g;
@@ -145,7 +144,16 @@ TEST(ModelFile, RoundTripKeepsEverything) {
   const PreparedScene a = prepare_scene(m, ds.scenes[2]), b = prepare_scene(back, ds.scenes[2]);
   const Eigen::MatrixXd y = random_y(a.num_nodes(), 3, 1, false);
   EXPECT_EQ(discriminant(m, a, y), discriminant(back, b, y));
+  EXPECT_EQ(back.features.node_binning.bins_per_feature, binning.bins_per_feature);
   std::filesystem::remove(path);
+}
+
+TEST(ModelFile, RoundTripKeepsEverything) {
+  const auto ds = testing::synthetic_dataset({});
+  const std::vector<const Eigen::MatrixXd*> raw{&ds.scenes[0].raw_node_features};
+  expect_round_trip(ds, fit_binning(raw, 10));
+  // A multi-resolution binning (merged thresholds of 3 and 10 bins) survives too.
+  expect_round_trip(ds, fit_binning(raw, std::vector<int>{3, 10}));
 }
 
 TEST(ModelFile, RejectsCorruptedFiles) {

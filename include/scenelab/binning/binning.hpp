@@ -30,6 +30,13 @@ Binning fit_binning(const Eigen::MatrixXd& raw, int bins = 10);
 /// Same as fit_binning over the row-wise concatenation of several matrices (e.g. training scenes).
 Binning fit_binning(const std::vector<const Eigen::MatrixXd*>& raw, int bins = 10);
 
+/// Multi-resolution binning: the thresholds of fit_binning at every scale in `scales` (e.g. 10,
+/// 20 and 40 bins), merged in nondecreasing order per feature (bins_per_feature = their sum). A
+/// threshold shared by several scales appears once per scale, so coarse steps carry more
+/// indicators: under an L2 penalty the learnt per-feature functions are smoother than with the
+/// finest scale alone. Throws InvalidArgument for an empty `scales` or a scale below 1.
+Binning fit_binning(const std::vector<const Eigen::MatrixXd*>& raw, const std::vector<int>& scales);
+
 /// rows x (features * bins) 0/1 matrix; column f*bins + b = (raw(r,f) <= thresholds[f][b]).
 /// Throws InvalidArgument when the column count does not match.
 Eigen::MatrixXd apply_binning(const Binning& binning, const Eigen::MatrixXd& raw);

@@ -30,6 +30,13 @@ struct ExperimentParams {
   /// Bin raw node features per fold on the training scenes (when the dataset has raw node
   /// features); false: use the dataset's given binned columns.
   bool rebin_nodes = true;
+  /// Scales of the node binning when re-binning (fit_binning with several scales: merged
+  /// thresholds); empty: the dataset's single scale (10 for Cornell, the paper's).
+  std::vector<int> node_bins;
+  /// More than one value: the inner cross-validation also chooses the node binning, one scale
+  /// from this list (jointly with C; the pair with the best inner accuracy wins, the first in
+  /// grid order on ties). Overrides node_bins.
+  std::vector<int> node_bins_grid;
   /// Associative edge columns = dataset.num_assoc_edge_features * this (the Cornell files give A
   /// in raw edge features; each is 10 binned columns).
   int assoc_columns_per_feature = 10;
@@ -62,8 +69,10 @@ struct FoldReport {
   int fold = 0;
   double C = 0.0;
   std::vector<std::pair<double, double>> c_scores;  ///< (C, inner-CV accuracy)
-  double train_seconds = 0.0;                       ///< C selection plus the final training
-  double fit_seconds = 0.0;                         ///< the final training at the chosen C alone
+  std::vector<int> c_scores_bins;  ///< node bins of each c_scores entry (0: the default)
+  std::vector<int> node_bins;      ///< node binning scales used by the final model
+  double train_seconds = 0.0;      ///< C selection plus the final training
+  double fit_seconds = 0.0;        ///< the final training at the chosen C alone
   int iterations = 0;
   bool converged = false;
   Metrics metrics;       ///< with params.inference
@@ -108,7 +117,25 @@ std::vector<int> predict_labels(const Model& model, const SegmentScene& scene,
 /// N x K attribute (or class) indicators by QPBO without the one-label constraint.
 Eigen::MatrixXd predict_multilabel(const Model& model, const SegmentScene& scene);
 
-/// Chooses C from params.C_grid by inner cross-validation on `train` only.
+/// What the inner cross-validation chose, and the inner accuracy of every candidate.
+struct Selection {
+  double C = 0.0;
+  std::vector<int> node_bins;  ///< empty: params.node_bins
+  struct Candidate {
+    double C = 0.0;
+    int node_bins = 0;  ///< 0: params.node_bins
+    double accuracy = 0.0;
+  };
+  std::vector<Candidate> candidates;
+};
+
+/// Chooses C (from params.C_grid, or params.C when > 0) and, when params.node_bins_grid has
+/// several values, the node binning scale, by inner cross-validation on `train` only.
+Selection select_hyperparameters(const SegmentDataset& dataset, const std::vector<int>& train,
+                                 const ExperimentParams& params);
+
+/// Chooses C from params.C_grid by inner cross-validation on `train` only (node binning as
+/// params.node_bins).
 double select_C(const SegmentDataset& dataset, const std::vector<int>& train,
                 const ExperimentParams& params, std::vector<std::pair<double, double>>* scores);
 

@@ -54,6 +54,23 @@ inline Binning fit_binning(const Eigen::MatrixXd& raw, int bins) {
   return fit_binning(std::vector<const Eigen::MatrixXd*>{&raw}, bins);
 }
 
+inline Binning fit_binning(const std::vector<const Eigen::MatrixXd*>& raw,
+                           const std::vector<int>& scales) {
+  if (scales.empty()) throw InvalidArgument("multi-resolution binning needs at least one scale");
+  Binning merged;
+  merged.bins_per_feature = 0;
+  for (int bins : scales) {
+    const Binning one = fit_binning(raw, bins);
+    if (merged.thresholds.empty()) merged.thresholds.resize(one.thresholds.size());
+    for (std::size_t f = 0; f < one.thresholds.size(); ++f)
+      merged.thresholds[f].insert(merged.thresholds[f].end(), one.thresholds[f].begin(),
+                                  one.thresholds[f].end());
+    merged.bins_per_feature += bins;
+  }
+  for (auto& th : merged.thresholds) std::sort(th.begin(), th.end());
+  return merged;
+}
+
 inline Eigen::MatrixXd apply_binning(const Binning& binning, const Eigen::MatrixXd& raw) {
   if (raw.cols() != binning.num_raw_features())
     throw InvalidArgument("binning fitted on " + std::to_string(binning.num_raw_features()) +
