@@ -39,6 +39,12 @@ for f in image shape; do
   # shellcheck disable=SC2086
   run "home-node_only-$f" "$data/home" --variant node_only --features "$f" --folds 4 $node_args
 done
+# Beyond the paper: node-only with the node binning (10 or 20 bins per feature) chosen by the
+# inner CV together with C (docs/learning.md, "Node binning").
+for kind in home office; do
+  # shellcheck disable=SC2086
+  run "$kind-node_only-all-bins" "$data/$kind" --variant node_only --features all --folds 4 $node_args --node-bins-grid 10 20
+done
 run office-max_class "$data/office" --variant max_class --folds 4
 for f in all image shape; do
   # shellcheck disable=SC2086
@@ -85,6 +91,14 @@ for row, (feats, nums) in paper.items():
     lines.append("| %s | %s (ours) | %s | %s | %s |" % (feats, model, " | ".join(ours),
                  "%.0f" % h.get("wall_seconds", h["train_seconds"]) if h else "-", inf))
     lines.append("| %s | %s (paper) | %s | | |" % (feats, model, " | ".join("%.2f" % v for v in nums)))
+o, h = load("office-node_only-all-bins"), load("home-node_only-all-bins")
+if o or h:
+    ours = [fmt(o, k) for k in ("micro_precision", "macro_precision", "macro_recall")] + \
+           [fmt(h, k) for k in ("micro_precision", "macro_precision", "macro_recall")]
+    chosen = lambda j: "/".join(str(f["node_bins"][0]) if f.get("node_bins") else "10"
+                                for f in j["fold_details"]) if j else "-"
+    lines.append("| image+shape | node_only, 10 or 20 bins by inner CV (ours, beyond the paper) | %s | %.0f | bins per fold: office %s, home %s |" % (
+        " | ".join(ours), h.get("wall_seconds", 0) if h else 0, chosen(o), chosen(h)))
 section = ["## Learning: the paper's table on the real Cornell data", "",
            "Regenerate: `bash scripts/paper-table.sh` (JSON per row in build/paper-table/). 4 folds:",
            "home = the published folds, office = 4 contiguous groups of 6 scenes. Percent, averaged",
