@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <random>
+#include <string>
 
 #include "scenelab/core/error.hpp"
 #include "scenelab/inference/brute_force.hpp"
@@ -64,6 +65,24 @@ std::vector<const SegmentScene*> pointers(const SegmentDataset& ds) {
   std::vector<const SegmentScene*> out;
   for (const auto& s : ds.scenes) out.push_back(&s);
   return out;
+}
+
+// Four tiny scenes of three nodes with little noise: separable, small enough for brute force.
+SegmentDataset tiny_separable_dataset() {
+  testing::SyntheticParams sp;
+  sp.nodes = 3;
+  sp.scenes = 4;
+  sp.noise = 0.05;
+  return testing::synthetic_dataset(sp);
+}
+
+// The exact one-label MAP of every training scene is its ground truth (zero training error).
+void expect_fits_training(const Model& m, const std::vector<TrainingExample>& examples,
+                          const std::string& what) {
+  for (const auto& ex : examples) {
+    const Labeling lab = solve_brute_force(build_energy(m, ex.scene), LabelConstraint::exactly_one);
+    for (int i = 0; i < ex.y.rows(); ++i) EXPECT_EQ(ex.y(i, lab.label[i]), 1.0) << what;
+  }
 }
 
 TEST(Loss, AugmentedScoreIsScorePlusLoss) {
@@ -140,11 +159,7 @@ TEST(Ssvm, SeparableNodeOnlyReachesZeroTrainingLoss) {
 }
 
 TEST(Ssvm, BoundIsMonotoneAndEdgesTrainWithBruteForceOracle) {
-  testing::SyntheticParams sp;
-  sp.nodes = 3;
-  sp.scenes = 4;
-  sp.noise = 0.05;
-  const auto ds = testing::synthetic_dataset(sp);
+  const auto ds = tiny_separable_dataset();
   Model m = model_for(ds, Variant::parsimon);
   const auto examples = make_examples(m, pointers(ds), LossKind::micro);
   TrainParams tp;
@@ -160,11 +175,7 @@ TEST(Ssvm, BoundIsMonotoneAndEdgesTrainWithBruteForceOracle) {
     EXPECT_LE(r.history[t].dual_objective, r.history[t].primal_objective + 1e-6);
   }
   EXPECT_TRUE(r.converged);
-  // Zero training loss under exact inference with the one-label constraint.
-  for (const auto& ex : examples) {
-    const Labeling lab = solve_brute_force(build_energy(m, ex.scene), LabelConstraint::exactly_one);
-    for (int i = 0; i < ex.y.rows(); ++i) EXPECT_EQ(ex.y(i, lab.label[i]), 1.0);
-  }
+  expect_fits_training(m, examples, "cutting plane");
 }
 
 TEST(Ssvm, PriorIsTheStartAndTheCentreOfTheRegulariser) {
@@ -191,11 +202,7 @@ TEST(Ssvm, RejectsBadParameters) {
 }
 
 TEST(Bcfw, SeparableProblemsReachZeroTrainingLossWithShrinkingGap) {
-  testing::SyntheticParams sp;
-  sp.nodes = 3;
-  sp.scenes = 4;
-  sp.noise = 0.05;
-  const auto ds = testing::synthetic_dataset(sp);
+  const auto ds = tiny_separable_dataset();
   for (Variant v : {Variant::node_only, Variant::parsimon}) {
     Model m = model_for(ds, v);
     const auto examples = make_examples(m, pointers(ds), LossKind::micro);
@@ -207,11 +214,7 @@ TEST(Bcfw, SeparableProblemsReachZeroTrainingLossWithShrinkingGap) {
     ASSERT_FALSE(r.history.empty());
     for (const auto& rec : r.history) EXPECT_GE(rec.violation, -1e-9);  // a duality gap
     EXPECT_LT(r.history.back().violation, r.history.front().violation);
-    for (const auto& ex : examples) {
-      const Labeling lab =
-          solve_brute_force(build_energy(m, ex.scene), LabelConstraint::exactly_one);
-      for (int i = 0; i < ex.y.rows(); ++i) EXPECT_EQ(ex.y(i, lab.label[i]), 1.0);
-    }
+    expect_fits_training(m, examples, to_string(v));
   }
 }
 
@@ -256,11 +259,7 @@ TEST(Bcfw, CachedCornersNeverLowerTheDualAndReachAtLeastThePlainDual) {
 }
 
 TEST(Bcfw, ExactAndRoundedOraclesFitSeparableProblems) {
-  testing::SyntheticParams sp;
-  sp.nodes = 3;
-  sp.scenes = 4;
-  sp.noise = 0.05;
-  const auto ds = testing::synthetic_dataset(sp);
+  const auto ds = tiny_separable_dataset();
   for (int oracle = 0; oracle < 2; ++oracle) {
     Model m = model_for(ds, Variant::parsimon);
     const auto examples = make_examples(m, pointers(ds), LossKind::micro);
@@ -271,12 +270,7 @@ TEST(Bcfw, ExactAndRoundedOraclesFitSeparableProblems) {
     bp.exact_oracle = oracle == 0;
     bp.round_oracle = oracle == 1;
     const TrainResult r = train_bcfw(m, examples, bp);
-    for (const auto& ex : examples) {
-      const Labeling lab =
-          solve_brute_force(build_energy(m, ex.scene), LabelConstraint::exactly_one);
-      for (int i = 0; i < ex.y.rows(); ++i)
-        EXPECT_EQ(ex.y(i, lab.label[i]), 1.0) << "oracle " << oracle;
-    }
+    expect_fits_training(m, examples, oracle == 0 ? "exact oracle" : "rounded oracle");
     EXPECT_LT(r.history.back().violation, r.history.front().violation);
   }
 }
