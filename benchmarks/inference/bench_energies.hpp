@@ -86,24 +86,30 @@ inline Energy random_model_energy(const BinnedGraph& g, const LabelSet& labels,
   return e;
 }
 
-/// Synthetic: N segments, each node with about `out_degree` out-edges to random others (both
-/// directions added, as in the Cornell graphs), node and edge feature rows drawn from the real
-/// scenes in `pool`, so that random_model_energy gives scores like on the real graphs.
-inline BinnedGraph synthetic_graph(int n, int out_degree, std::uint64_t seed,
-                                   const std::vector<BinnedGraph>& pool) {
+/// The random draws of one synthetic graph: N segments, each node with about `out_degree`
+/// out-edges to random others (both directions added, as in the Cornell graphs), and for every
+/// node and every edge the (scene, row) of the real feature row it copies. node_rows[g] and
+/// edge_rows[g] are the row counts of scene g of the pool. One sampler for both forms below, so
+/// that a seed gives the same graph in both.
+struct SyntheticDraws {
+  std::vector<Edge> edges;
+  std::vector<std::pair<int, int>> node_rows, edge_rows;  // (scene, row) per node / per edge
+};
+
+inline SyntheticDraws draw_synthetic(int n, int out_degree, std::uint64_t seed,
+                                     const std::vector<int>& node_rows,
+                                     const std::vector<int>& edge_rows) {
   std::mt19937_64 rng(seed);
   std::uniform_int_distribution<int> node(0, std::max(0, n - 1));
-  std::vector<std::pair<int, int>> rows_n, rows_e;  // (graph, row) of every real node and edge
-  for (int g = 0; g < static_cast<int>(pool.size()); ++g) {
-    for (int r = 0; r < pool[g].node_x.rows(); ++r) rows_n.push_back({g, r});
-    for (int r = 0; r < pool[g].edge_x.rows(); ++r) rows_e.push_back({g, r});
+  std::vector<std::pair<int, int>> rows_n, rows_e;  // (scene, row) of every real node and edge
+  for (int g = 0; g < static_cast<int>(node_rows.size()); ++g) {
+    for (int r = 0; r < node_rows[g]; ++r) rows_n.push_back({g, r});
+    for (int r = 0; r < edge_rows[g]; ++r) rows_e.push_back({g, r});
   }
-  if (rows_n.empty() || rows_e.empty()) throw InvalidArgument("empty pool", "synthetic_graph");
+  if (rows_n.empty() || rows_e.empty()) throw InvalidArgument("empty pool", "draw_synthetic");
   std::uniform_int_distribution<std::size_t> pick_n(0, rows_n.size() - 1),
       pick_e(0, rows_e.size() - 1);
-  BinnedGraph out;
-  out.name = "synthetic_" + std::to_string(n);
-  out.assoc_columns = pool[0].assoc_columns;
+  SyntheticDraws out;
   std::map<std::pair<int, int>, int> seen;
   auto add = [&](int i, int j) {
     if (i != j && seen.emplace(std::make_pair(i, j), 0).second) out.edges.push_back({i, j});
@@ -114,52 +120,58 @@ inline BinnedGraph synthetic_graph(int n, int out_degree, std::uint64_t seed,
       add(i, j);
       add(j, i);
     }
+  for (int i = 0; i < n; ++i) out.node_rows.push_back(rows_n[pick_n(rng)]);
+  for (std::size_t d = 0; d < out.edges.size(); ++d) out.edge_rows.push_back(rows_e[pick_e(rng)]);
+  return out;
+}
+
+/// A synthetic graph (draw_synthetic) with its binned feature rows copied from the real scenes
+/// in `pool`, so that random_model_energy gives scores like on the real graphs.
+inline BinnedGraph synthetic_graph(int n, int out_degree, std::uint64_t seed,
+                                   const std::vector<BinnedGraph>& pool) {
+  std::vector<int> node_rows, edge_rows;
+  for (const BinnedGraph& g : pool) {
+    node_rows.push_back(static_cast<int>(g.node_x.rows()));
+    edge_rows.push_back(static_cast<int>(g.edge_x.rows()));
+  }
+  const SyntheticDraws draws = draw_synthetic(n, out_degree, seed, node_rows, edge_rows);
+  BinnedGraph out;
+  out.name = "synthetic_" + std::to_string(n);
+  out.assoc_columns = pool[0].assoc_columns;
+  out.edges = draws.edges;
   out.node_x.resize(n, pool[0].node_x.cols());
   for (int i = 0; i < n; ++i) {
-    const auto [g, r] = rows_n[pick_n(rng)];
+    const auto [g, r] = draws.node_rows[i];
     out.node_x.row(i) = pool[g].node_x.row(r);
   }
   out.edge_x.resize(static_cast<int>(out.edges.size()), pool[0].edge_x.cols());
   for (int d = 0; d < static_cast<int>(out.edges.size()); ++d) {
-    const auto [g, r] = rows_e[pick_e(rng)];
+    const auto [g, r] = draws.edge_rows[d];
     out.edge_x.row(d) = pool[g].edge_x.row(r);
   }
   return out;
 }
 
-/// The same graph as synthetic_graph(n, out_degree, seed, binned_graphs(data)) (same random
-/// draws), as a SegmentScene (binned and raw node rows, binned edge rows, labels -1) for a
-/// trained Model's prepare_scene.
+/// The same graph as synthetic_graph(n, out_degree, seed, binned_graphs(data)) (the same draws),
+/// as a SegmentScene (binned and raw node rows, binned edge rows, labels -1) for a trained
+/// Model's prepare_scene.
 inline SegmentScene synthetic_scene(int n, int out_degree, std::uint64_t seed,
                                     const SegmentDataset& data) {
-  std::mt19937_64 rng(seed);
-  std::uniform_int_distribution<int> node(0, std::max(0, n - 1));
-  std::vector<std::pair<int, int>> rows_n, rows_e;
-  for (int g = 0; g < static_cast<int>(data.scenes.size()); ++g) {
-    for (int r = 0; r < data.scenes[g].node_features.rows(); ++r) rows_n.push_back({g, r});
-    for (int r = 0; r < data.scenes[g].edge_features.rows(); ++r) rows_e.push_back({g, r});
+  std::vector<int> node_rows, edge_rows;
+  for (const SegmentScene& scene : data.scenes) {
+    node_rows.push_back(static_cast<int>(scene.node_features.rows()));
+    edge_rows.push_back(static_cast<int>(scene.edge_features.rows()));
   }
-  if (rows_n.empty() || rows_e.empty()) throw InvalidArgument("empty pool", "synthetic_scene");
-  std::uniform_int_distribution<std::size_t> pick_n(0, rows_n.size() - 1),
-      pick_e(0, rows_e.size() - 1);
+  const SyntheticDraws draws = draw_synthetic(n, out_degree, seed, node_rows, edge_rows);
   const SegmentScene& first = data.scenes[0];
   SegmentScene out;
   out.name = "synthetic_" + std::to_string(n);
-  std::map<std::pair<int, int>, int> seen;
-  auto add = [&](int i, int j) {
-    if (i != j && seen.emplace(std::make_pair(i, j), 0).second) out.edges.push_back({i, j});
-  };
-  for (int i = 0; i < n; ++i)
-    for (int d = 0; d < out_degree / 2; ++d) {
-      const int j = node(rng);
-      add(i, j);
-      add(j, i);
-    }
+  out.edges = draws.edges;
   out.node_features.resize(n, first.node_features.cols());
   out.raw_node_features.resize(first.raw_node_features.cols() ? n : 0,
                                first.raw_node_features.cols());
   for (int i = 0; i < n; ++i) {
-    const auto [g, r] = rows_n[pick_n(rng)];
+    const auto [g, r] = draws.node_rows[i];
     out.node_features.row(i) = data.scenes[g].node_features.row(r);
     if (out.raw_node_features.cols())
       out.raw_node_features.row(i) = data.scenes[g].raw_node_features.row(r);
@@ -168,7 +180,7 @@ inline SegmentScene synthetic_scene(int n, int out_degree, std::uint64_t seed,
   }
   out.edge_features.resize(static_cast<int>(out.edges.size()), first.edge_features.cols());
   for (int d = 0; d < static_cast<int>(out.edges.size()); ++d) {
-    const auto [g, r] = rows_e[pick_e(rng)];
+    const auto [g, r] = draws.edge_rows[d];
     out.edge_features.row(d) = data.scenes[g].edge_features.row(r);
   }
   return out;

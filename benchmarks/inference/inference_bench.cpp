@@ -158,6 +158,18 @@ void BM_HomeQpboPlain(benchmark::State& state) {
   report_qpbo(state, r, e, solver);
 }
 
+// What the exact solver's reduction leaves: states removed by dead-end elimination, nodes left
+// undecided and their components.
+void report_reduction(benchmark::State& state, const Energy& e) {
+  const ExactReduction red = reduce_for_exact(e);
+  int undecided = 0;
+  for (int c : red.component) undecided += c >= 0;
+  state.counters["dee_removed_fraction"] =
+      static_cast<double>(red.removed) / std::max<std::size_t>(1, red.allowed.size());
+  state.counters["undecided"] = undecided;
+  state.counters["components"] = red.num_components;
+}
+
 // Args: scene, weights.
 void BM_HomeExact(benchmark::State& state) {
   const Energy& e = home_energies(static_cast<int>(state.range(1)))[state.range(0)];
@@ -171,6 +183,26 @@ void BM_HomeExact(benchmark::State& state) {
   state.counters["bb_nodes"] = static_cast<double>(r.stats.iterations);
   state.counters["value"] = r.stats.objective;
   state.counters["gap"] = r.stats.bound - r.stats.objective;
+  report_reduction(state, e);
+}
+
+// The reductions' baseline in the same binary. Args: scene, weights, switches (bit 1: no
+// dead-end elimination, 2: no component split, 4: no triplet clusters).
+void BM_HomeExactAblation(benchmark::State& state) {
+  const Energy& e = home_energies(static_cast<int>(state.range(1)))[state.range(0)];
+  ExactParams params;
+  params.eliminate_dead_ends = !(state.range(2) & 1);
+  params.split_components = !(state.range(2) & 2);
+  if (state.range(2) & 4) params.max_triplets = 0;
+  params.time_limit_seconds = 60;
+  Labeling r;
+  for (auto _ : state) {
+    r = solve_exact(e, params);
+    benchmark::DoNotOptimize(r.label.data());
+  }
+  state.counters["optimal"] = r.stats.status == SolveStatus::optimal;
+  state.counters["bb_nodes"] = static_cast<double>(r.stats.iterations);
+  state.counters["value"] = r.stats.objective;
 }
 
 struct Comparison {
@@ -288,6 +320,7 @@ void BM_SyntheticExact(benchmark::State& state) {
   state.counters["optimal"] = r.stats.status == SolveStatus::optimal;
   state.counters["bb_nodes"] = static_cast<double>(r.stats.iterations);
   state.counters["gap"] = r.stats.bound - r.stats.objective;
+  report_reduction(state, e);
 }
 
 // Args: formulation, N, weights.
@@ -325,6 +358,11 @@ void register_all() {
       benchmark::RegisterBenchmark(name("BM_HomeExact", w).c_str(), BM_HomeExact)
           ->Args({s, w})
           ->Unit(benchmark::kMillisecond);
+    for (int s = 0; s < scenes; ++s)
+      for (int v : {0, 1, 2, 4, 7})
+        benchmark::RegisterBenchmark(name("BM_HomeExactAblation", w).c_str(), BM_HomeExactAblation)
+            ->Args({s, w, v})
+            ->Unit(benchmark::kMillisecond);
     for (int alg : {0, 1})
       for (int n : {50, 200, 1000})
         benchmark::RegisterBenchmark(name("BM_SyntheticQpbo", w).c_str(), BM_SyntheticQpbo)

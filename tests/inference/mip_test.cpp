@@ -110,13 +110,7 @@ TEST(Mip, WarmStartFromQpboKeepsTheOptimum) {
 }
 
 TEST(Mip, TimeLimitReportsIncumbentAndBound) {
-  RandomEnergyParams p;
-  p.nodes = 40;
-  p.labels = 17;
-  p.edge_probability = 0.2;
-  p.zero_fraction = 0.0;
-  p.pairwise_scale = 1.0;
-  const Energy e = random_energy(7, p);
+  const Energy e = testing::hard_energy(7, 40, 0.2, 1.0);
   const Labeling start = solve_qpbo(e);
   MipParams params;
   params.formulation = MipFormulation::paper;

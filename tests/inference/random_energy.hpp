@@ -3,6 +3,7 @@
 // directions; plus a fast exhaustive maximizer for mode `any` with optional fixed indicators.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <limits>
 #include <random>
@@ -36,6 +37,44 @@ inline Energy random_energy(std::uint64_t seed, const RandomEnergyParams& p) {
     v = unit(rng) < p.zero_fraction ? 0.0 : (p.only_positive_pairwise ? std::abs(s) : s);
   }
   return e;
+}
+
+/// A large dense energy for the time- and node-limit tests of the exact solver and the MIP: K = 17,
+/// every pairwise entry present, pairwise scores `pairwise_scale` times the unary ones.
+inline Energy hard_energy(std::uint64_t seed, int nodes, double edge_probability,
+                          double pairwise_scale) {
+  RandomEnergyParams p;
+  p.nodes = nodes;
+  p.labels = 17;
+  p.edge_probability = edge_probability;
+  p.zero_fraction = 0.0;
+  p.pairwise_scale = pairwise_scale;
+  return random_energy(seed, p);
+}
+
+/// Every labelling (exactly_one: states 0..K-1; at_most_one: also -1) whose score is within
+/// `tolerance` of the best, by enumeration. Requires (K + 1)^N <= 2^22.
+inline std::vector<std::vector<int>> optimal_labelings(const Energy& e, bool with_none,
+                                                       double tolerance) {
+  const int N = e.num_nodes, S = e.num_labels + (with_none ? 1 : 0);
+  std::vector<std::pair<double, std::vector<int>>> all;
+  std::vector<int> labels(N, 0);
+  double best = -std::numeric_limits<double>::infinity();
+  while (true) {
+    std::vector<int> y(labels);
+    for (int& l : y)
+      if (l == e.num_labels) l = -1;
+    const double v = e.evaluate(y);
+    best = std::max(best, v);
+    all.push_back({v, std::move(y)});
+    int i = 0;
+    while (i < N && ++labels[i] == S) labels[i++] = 0;
+    if (i == N) break;
+  }
+  std::vector<std::vector<int>> out;
+  for (auto& [v, y] : all)
+    if (v >= best - tolerance) out.push_back(y);
+  return out;
 }
 
 /// max f over y in {0,1}^{N x K} (mode any) by Gray-code enumeration with incremental updates.
