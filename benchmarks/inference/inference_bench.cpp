@@ -188,7 +188,7 @@ void BM_HomeExact(benchmark::State& state) {
 
 // The reductions' baseline in the same binary. Args: scene, weights, switches (bit 1: no
 // dead-end elimination, 2: no component split, 4: no triplet clusters).
-void BM_HomeExactAblation(benchmark::State& state) {
+void BM_AblationExactHome(benchmark::State& state) {
   const Energy& e = home_energies(static_cast<int>(state.range(1)))[state.range(0)];
   ExactParams params;
   params.eliminate_dead_ends = !(state.range(2) & 1);
@@ -360,7 +360,7 @@ void register_all() {
           ->Unit(benchmark::kMillisecond);
     for (int s = 0; s < scenes; ++s)
       for (int v : {0, 1, 2, 4, 7})
-        benchmark::RegisterBenchmark(name("BM_HomeExactAblation", w).c_str(), BM_HomeExactAblation)
+        benchmark::RegisterBenchmark(name("BM_AblationExactHome", w).c_str(), BM_AblationExactHome)
             ->Args({s, w, v})
             ->Unit(benchmark::kMillisecond);
     for (int alg : {0, 1})

@@ -23,6 +23,9 @@ def main(path):
     print("load average at start: %s" % data.get("context", {}).get("load_avg"))
     groups = defaultdict(list)
     synthetic = []
+    ablation = defaultdict(dict)  # (weights, switches) -> scene -> wall ms
+    exact_scenes = defaultdict(dict)  # weights -> scene -> (wall, cpu, bb nodes)
+    versus = defaultdict(list)
     for r in data["benchmarks"]:
         if r.get("run_type") == "aggregate":
             continue
@@ -44,6 +47,15 @@ def main(path):
         elif base == "BM_HomeExact":
             groups[("home exact", "", weights)].append(
                 (wall, cpu, r.get("bb_nodes", 0), r.get("optimal", 0)))
+            exact_scenes[weights][int(parts[1])] = (wall, cpu, r.get("bb_nodes", 0))
+        elif base == "BM_AblationExactHome":
+            ablation[(weights, int(parts[3]))][int(parts[1])] = (wall, r.get("optimal", 0),
+                                                                r.get("bb_nodes", 0))
+        elif base == "BM_HomeMipVsExact":
+            versus[weights].append((int(parts[1]), r.get("exact_ms", 0), r.get("paper_s", 0),
+                                    r.get("paper_capped", 0), r.get("tight_s", 0),
+                                    r.get("tight_optimal", 0), r.get("exact_optimal", 0),
+                                    r.get("consistent", 0)))
         elif base == "BM_SyntheticQpbo":
             synthetic.append(("qpbo " + ALGOS[int(parts[1])], weights, int(parts[2]), wall, cpu,
                               r.get("fixed_fraction", 0), r.get("half_fraction", 0)))
@@ -60,9 +72,33 @@ def main(path):
                 statistics.median(x[3] for x in rows))
         else:
             extra = "proved optimal %d/%d, root-closed %d" % (
-                sum(x[3] for x in rows), len(rows), sum(1 for x in rows if x[2] == 1))
+                sum(x[3] for x in rows), len(rows), sum(1 for x in rows if x[2] <= 1))
         print("%-10s %-18s %-7s scenes %2d  median %.2f ms wall (%.2f ms cpu), max %.1f ms wall; %s"
               % (what, algo, weights, len(rows), wall, cpu, worst, extra))
+    for weights, scenes in sorted(exact_scenes.items()):
+        worst = sorted(scenes.items(), key=lambda kv: -kv[1][0])[:4]
+        print("home exact %-7s slowest scenes: %s" % (weights, ", ".join(
+            "%d: %.2f ms wall (%.2f cpu, %d bb nodes)" % (k, v[0], v[1], v[2]) for k, v in worst)))
+    names = {0: "all on", 1: "no dead-end elimination", 2: "no component split",
+             4: "no triplet clusters", 7: "all three off"}
+    for (weights, switches), scenes in sorted(ablation.items()):
+        walls = [v[0] for v in scenes.values()]
+        print("ablation   %-7s %-24s scenes %2d  median %.2f ms, max %.1f ms wall, optimal %d, "
+              "scene 2: %.1f ms (%d bb), scene 4: %.1f ms (%d bb)" % (
+                  weights, names.get(switches, str(switches)), len(walls),
+                  statistics.median(walls), max(walls), sum(v[1] for v in scenes.values()),
+                  scenes.get(2, (0, 0, 0))[0], scenes.get(2, (0, 0, 0))[2],
+                  scenes.get(4, (0, 0, 0))[0], scenes.get(4, (0, 0, 0))[2]))
+    for weights, rows in sorted(versus.items()):
+        for scene, exact_ms, paper_s, capped, tight_s, tight_opt, exact_opt, ok in sorted(rows):
+            print("mip vs exact %-7s scene %2d: exact %.2f ms (optimal %d), paper %.2f s%s, "
+                  "ratio %s%.1fx; tight %.2f s (optimal %d); consistent %d" % (
+                      weights, scene, exact_ms, exact_opt, paper_s, " (capped)" if capped else "",
+                      ">= " if capped else "", paper_s * 1e3 / exact_ms, tight_s, tight_opt, ok))
+        ratios = [r[2] * 1e3 / r[1] for r in rows]
+        print("mip vs exact %-7s scenes %d: paper capped %d, smallest ratio %.1fx, median %.0fx, "
+              "exact max %.2f ms" % (weights, len(rows), sum(r[3] for r in rows), min(ratios),
+                                      statistics.median(ratios), max(r[1] for r in rows)))
     for what, weights, n, wall, cpu, a, b in sorted(synthetic):
         if what == "exact":
             extra = "optimal %d, bb nodes %d" % (a, b)

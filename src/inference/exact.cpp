@@ -523,7 +523,7 @@ class BranchAndBound {
     recompute(node);
     std::vector<double> history;
     const int max_sweeps = nodes_ == 1 ? 3000 : 400;
-    int rounds = 0;
+    int rounds = 0, next_tighten = 0;
     for (int sweep = 0; sweep < max_sweeps; ++sweep) {
       for (std::size_t c = 0; c < triplets_.size(); ++c) update_triplet(c, node);
       for (std::size_t e = 0; e < p_.pairs.size(); ++e) update_pair(e, node.messages);
@@ -549,17 +549,20 @@ class BranchAndBound {
       }
       history.push_back(bound);
       const std::size_t h = history.size();
-      // Slow: at the rate of the last `window` sweeps the gap would need more than
-      // `patience` windows to close.
-      if (h > kWindow && (history[h - kWindow - 1] - bound) * kPatience < bound - incumbent_) {
-        // Stalled: tighten with triplet clusters, else branch.
+      // Slow: at the rate of the last kWindow sweeps the gap would need more than kPatience
+      // windows to close. Then tighten with triplet clusters (retried after 50 sweeps when no
+      // triangle helps); branch only when the bound stalls (less than 1e-4 of the gap in 30
+      // sweeps), as MPLP on a triangle-free graph often converges slowly but to the optimum.
+      if (sweep >= next_tighten && h > kWindow &&
+          (history[h - kWindow - 1] - bound) * kPatience < bound - incumbent_) {
         if (rounds < 8 && tighten(node, bound - incumbent_)) {
           ++rounds;
           history.clear();
           continue;
         }
-        break;
+        next_tighten = sweep + 50;
       }
+      if (h > 30 && history[h - 31] - bound < 1e-4 * (bound - incumbent_)) break;
       if (sweep % 16 == 0 && budget_.out_of_time()) break;
     }
     improve_and_offer();

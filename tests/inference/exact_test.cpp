@@ -72,6 +72,7 @@ TEST(Exact, TimeLimitOnAHardProblem) {
 TEST(Exact, NodeLimitIsDeterministicAndKeepsAValidBound) {
   const Energy e = testing::hard_energy(5, 40, 0.3, 3.0);
   ExactParams params;
+  params.max_triplets = 20;  // a few clusters: each sweep of this dense K = 17 graph stays cheap
   params.max_nodes = 5;
   const Labeling a = solve_exact(e, params), b = solve_exact(e, params);
   EXPECT_EQ(a.stats.status, SolveStatus::feasible);
