@@ -10,6 +10,7 @@
 #include <numeric>
 #include <thread>
 
+#include "absorb_rounds.hpp"
 #include "parallel_for.hpp"
 #include "voxel_grid.hpp"
 #include "voxel_growth.hpp"
@@ -401,71 +402,30 @@ void finish(const Scene& scene, const PointFrame& f, const SegmentationParams& p
                      params.small_segment_merge_radius > 0.0;
   bool any_large = small.size() < f.valid.size();
   if (merge && !small.empty() && any_large) {
-    // A grid of half the merge radius over all valid points; rounds until nothing changes:
-    // round k settles each pending point whose nearest point settled before round k (a large
-    // segment's point, or one merged earlier) is within the radius, taking its segment. After
-    // the first round only pending points near cells that changed are looked at again.
+    // A grid of half the merge radius over all valid points; each round settles the pending
+    // points whose nearest settled point (a large segment's, or one merged in an earlier round)
+    // is within the radius, taking its segment (absorb_rounds.hpp, scored by squared distance).
     const float radius = static_cast<float>(params.small_segment_merge_radius);
     VoxelGrid grid;
     grid.build(scene.xyz, f.valid, std::max(radius * 0.5f, 1e-4f));
-    constexpr int kUnsettled = std::numeric_limits<int>::max();
-    std::vector<int> settled_round(n, kUnsettled);
+    std::vector<int> settled_round(n, detail::kUnsettled);
     for (std::uint32_t p : f.valid)
       if (label[p] != kNone) settled_round[p] = 0;
-    std::vector<int> cell_stamp(grid.num_cells(), 0), near_stamp(grid.num_cells(), 0);
-    std::vector<int> point_stamp(n, 0);
-    std::vector<std::uint32_t> candidates = small, dirty_cells;
-    std::vector<std::pair<std::uint32_t, std::int32_t>> found;
     const Eigen::Vector3f rr(radius, radius, radius);
     const float r2 = radius * radius;
-    for (int round = 1; !candidates.empty(); ++round) {
-      found.clear();
-      for (std::uint32_t p : candidates) {
-        const Eigen::Vector3f& pp = scene.xyz[p];
-        float best = r2;
-        std::int32_t best_label = kNone;
-        grid.for_each_cell(pp - rr, pp + rr, [&](std::uint32_t c) {
-          for (std::uint32_t k = grid.cell_begin(c); k < grid.cell_end(c); ++k) {
-            const std::uint32_t q = grid.original(k);
-            if (settled_round[q] >= round) continue;
-            const float d2 = (grid.position(k) - pp).squaredNorm();
-            if (d2 < best) {
-              best = d2;
-              best_label = label[q];
-            }
-          }
-        });
-        if (best_label != kNone) found.emplace_back(p, best_label);
-      }
-      if (found.empty()) break;
-      dirty_cells.clear();
-      for (const auto& [p, l] : found) {
-        label[p] = l;
-        settled_round[p] = round;
-        const Eigen::Vector3f& pp = scene.xyz[p];
-        const std::int64_t c =
-            grid.find(grid.coord(pp.x()), grid.coord(pp.y()), grid.coord(pp.z()));
-        if (c >= 0 && cell_stamp[static_cast<std::size_t>(c)] != round) {
-          cell_stamp[static_cast<std::size_t>(c)] = round;
-          dirty_cells.push_back(static_cast<std::uint32_t>(c));
-        }
-      }
-      merged += found.size();
-      candidates.clear();
-      for (std::uint32_t c : dirty_cells) {
-        const Eigen::Vector3f& any = grid.position(grid.cell_begin(c));
-        grid.for_each_cell(any - rr - rr, any + rr + rr, [&](std::uint32_t d) {
-          if (near_stamp[d] == round) return;
-          near_stamp[d] = round;
-          for (std::uint32_t k = grid.cell_begin(d); k < grid.cell_end(d); ++k) {
-            const std::uint32_t q = grid.original(k);
-            if (settled_round[q] != kUnsettled || point_stamp[q] == round) continue;
-            point_stamp[q] = round;
-            candidates.push_back(q);
-          }
-        });
-      }
-    }
+    auto within_radius = [&](std::uint32_t p, auto&& visit) {
+      const Eigen::Vector3f& pp = scene.xyz[p];
+      grid.for_each_cell(pp - rr, pp + rr, [&](std::uint32_t c) {
+        for (std::uint32_t k = grid.cell_begin(c); k < grid.cell_end(c); ++k)
+          if ((grid.position(k) - pp).squaredNorm() < r2) visit(grid.original(k));
+      });
+    };
+    auto squared_distance = [&](std::uint32_t p, std::uint32_t q) {
+      return (scene.xyz[q] - scene.xyz[p]).squaredNorm();
+    };
+    int round = 0;
+    merged = detail::absorb_in_rounds(small, label, settled_round, round, r2, within_radius,
+                                      squared_distance, [](std::uint32_t, std::uint32_t) {});
   }
   // Unsettled small points: keep their own (small) segment, or drop.
   std::size_t dropped = 0;

@@ -11,6 +11,7 @@
 #include <numeric>
 #include <unordered_map>
 
+#include "absorb_rounds.hpp"
 #include "parallel_for.hpp"
 #include "voxel_grid.hpp"
 
@@ -274,6 +275,10 @@ std::vector<std::int32_t> grow(const Voxels& vx, const SegmentationParams& param
             step = true;
             break;
           }
+          if (colour && (vx.colour[q] - vx.colour[a]).squaredNorm() > c_local2) {
+            step = true;
+            break;
+          }
         }
         if (step) continue;
         if (colour) {
@@ -304,6 +309,14 @@ std::uint32_t find_root(std::vector<std::uint32_t>& parent, std::uint32_t x) {
   return x;
 }
 
+/// Distance of two mean colours after scaling both to their mean brightness: the hue and saturation
+/// difference (a grey board on a cream wall), blind to shading (one wall lit and in shadow).
+double chroma_distance(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  const double la = a.norm(), lb = b.norm();
+  if (!(la > 1e-6) || !(lb > 1e-6)) return 0.0;
+  return (a / la - b / lb).norm() * 0.5 * (la + lb);
+}
+
 /// Merges adjacent segments whose plane fits agree and whose shared border is smooth and
 /// step-free; returns the union-find parent array over ranks (roots are the earliest rank).
 std::vector<std::uint32_t> merge_segments(const Voxels& vx, const std::vector<std::int32_t>& label,
@@ -314,14 +327,17 @@ std::vector<std::uint32_t> merge_segments(const Voxels& vx, const std::vector<st
   std::iota(parent.begin(), parent.end(), 0u);
   if (!(params.voxel_merge_angle_deg > 0.0)) return parent;
   std::vector<PlaneSums> sums(nr);
-  const bool colour = !vx.colour.empty() && params.voxel_region_colour_distance > 0.0;
+  const bool colour = !vx.colour.empty() && (params.voxel_merge_colour_distance > 0.0 ||
+                                             params.voxel_merge_chroma_distance > 0.0);
   std::vector<Eigen::Vector3d> colour_sum(colour ? nr : 0, Eigen::Vector3d::Zero());
   for (std::size_t c = 0; c < vx.size(); ++c) {
+    if (label[c] == kNone) continue;
     const auto l = static_cast<std::size_t>(label[c]);
     sums[l].add((vx.centroid[c] - origin).cast<double>(), vx.normal[c].cast<double>());
     if (colour) colour_sum[l] += vx.colour[c].cast<double>();
   }
-  const double c_merge2 = params.voxel_region_colour_distance * params.voxel_region_colour_distance;
+  const double c_merge2 = params.voxel_merge_colour_distance * params.voxel_merge_colour_distance;
+  const double chroma = params.voxel_merge_chroma_distance;
   struct Contact {
     int pairs = 0;
     double step = 0.0, dot = 0.0, tol = 0.0;
@@ -332,7 +348,7 @@ std::vector<std::uint32_t> merge_segments(const Voxels& vx, const std::vector<st
     for (std::uint32_t k = vx.nb_begin[s]; k < vx.nb_begin[s + 1]; ++k) {
       const std::uint32_t t = vx.nb[k];
       const std::int32_t b = label[t];
-      if (t <= s || a == b) continue;
+      if (t <= s || a == b || a == kNone || b == kNone) continue;
       const std::uint64_t key =
           a < b ? (static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint32_t>(b)
                 : (static_cast<std::uint64_t>(b) << 32) | static_cast<std::uint32_t>(a);
@@ -368,9 +384,11 @@ std::vector<std::uint32_t> merge_segments(const Voxels& vx, const std::vector<st
       if (ra == rb) continue;
       const PlaneFit fa = sums[ra].fit(), fb = sums[rb].fit();
       if (fa.normal.dot(fb.normal) < cos_merge) continue;
-      if (colour &&
-          (colour_sum[ra] / sums[ra].m - colour_sum[rb] / sums[rb].m).squaredNorm() > c_merge2)
-        continue;
+      if (colour) {
+        const Eigen::Vector3d ca = colour_sum[ra] / sums[ra].m, cb = colour_sum[rb] / sums[rb].m;
+        if (c_merge2 > 0.0 && (ca - cb).squaredNorm() > c_merge2) continue;
+        if (chroma > 0.0 && chroma_distance(ca, cb) > chroma) continue;
+      }
       if (rb < ra) std::swap(ra, rb);
       parent[rb] = ra;
       sums[ra].add(sums[rb]);
@@ -381,58 +399,48 @@ std::vector<std::uint32_t> merge_segments(const Voxels& vx, const std::vector<st
   return parent;
 }
 
-/// Absorption rounds: round k settles every unsettled voxel adjacent to a voxel settled before
-/// round k, taking the segment of the neighbour t that minimises the score |n_S . (x - x_t)| /
-/// tau(d) (distance to the plane of t's segment S, taken through t) + |colour - colour_t| /
-/// voxel_colour_distance; ties: the lower voxel index. Only scores below max_score count.
-/// Blurred normals near creases play no part: the centroid decides.
-void absorb(const Voxels& vx, const Tolerance& tau, float inv_colour,
-            const std::vector<Eigen::Vector3f>& seg_normal, float max_score,
-            std::vector<std::int32_t>& label, std::vector<std::uint8_t>& settled,
-            std::vector<std::uint32_t> candidates, std::size_t& merged_points) {
-  const std::size_t nv = vx.size();
-  const bool colour = inv_colour > 0.0f;
-  std::vector<std::uint32_t> next;
-  std::vector<std::pair<std::uint32_t, std::int32_t>> found;
-  std::vector<int> stamp(nv, 0);
-  for (int round = 1; !candidates.empty(); ++round) {
-    found.clear();
-    for (std::uint32_t c : candidates) {
-      if (settled[c]) continue;
-      float best = max_score;
-      std::int32_t best_label = kNone;
-      const float inv_tau = 1.0f / tau(vx.depth[c]);
-      for (std::uint32_t k = vx.nb_begin[c]; k < vx.nb_begin[c + 1]; ++k) {
-        const std::uint32_t t = vx.nb[k];
-        if (!settled[t]) continue;
-        const Eigen::Vector3f& n = seg_normal[static_cast<std::size_t>(label[t])];
-        float score = std::abs(n.dot(vx.centroid[c] - vx.centroid[t])) * inv_tau;
-        if (colour) score += (vx.colour[c] - vx.colour[t]).norm() * inv_colour;
-        if (score < best) {
-          best = score;
-          best_label = label[t];
-        }
-      }
-      if (best_label != kNone) found.emplace_back(c, best_label);
-    }
-    if (found.empty()) break;
-    next.clear();
-    for (const auto& [c, l] : found) {
-      label[c] = l;
-      settled[c] = 1;
-      merged_points += static_cast<std::size_t>(vx.count[c]);
-    }
-    for (const auto& [c, l] : found)
-      for (std::uint32_t k = vx.nb_begin[c]; k < vx.nb_begin[c + 1]; ++k) {
-        const std::uint32_t t = vx.nb[k];
-        if (settled[t] || stamp[t] == round) continue;
-        stamp[t] = round;
-        next.push_back(t);
-      }
-    std::sort(next.begin(), next.end());
-    candidates.swap(next);
+/// Absorption of unsettled voxels (absorb_rounds.hpp) scored by |n_S . (x - a_t)| / tau(d) +
+/// |colour - colour_t| / voxel_colour_distance for a settled neighbour t of segment S: the
+/// distance to S's plane (normal n_S) through t's anchor a_t, the grown voxel of S that t's chain
+/// of absorptions started from (t itself when t was grown), so a chain of absorptions cannot
+/// creep round a crease one voxel at a time (each step being close to the plane through the
+/// previous one), plus the colour difference to t. Only scores below max_score count. Blurred
+/// normals near creases play no part: the centroids decide.
+struct Absorber {
+  const Voxels& vx;
+  const Tolerance& tau;
+  float inv_colour;  ///< 1 / voxel_colour_distance, or 0 without colour
+  std::vector<Eigen::Vector3f> seg_normal;
+  std::vector<std::int32_t>& label;
+  std::vector<int> settled_round;
+  std::vector<std::uint32_t> anchor;
+  int round = 0;
+  std::size_t merged_points = 0;
+
+  bool settled(std::uint32_t c) const { return settled_round[c] != kUnsettled; }
+  void settle(std::uint32_t c, std::int32_t l) {
+    label[c] = l;
+    settled_round[c] = round;
+    merged_points += static_cast<std::size_t>(vx.count[c]);
   }
-}
+  void run(const std::vector<std::uint32_t>& candidates, float max_score) {
+    auto adjacent = [&](std::uint32_t c, auto&& visit) {
+      for (std::uint32_t k = vx.nb_begin[c]; k < vx.nb_begin[c + 1]; ++k) visit(vx.nb[k]);
+    };
+    auto score = [&](std::uint32_t c, std::uint32_t t) {
+      const Eigen::Vector3f& n = seg_normal[static_cast<std::size_t>(label[t])];
+      float s = std::abs(n.dot(vx.centroid[c] - vx.centroid[anchor[t]])) / tau(vx.depth[c]);
+      if (inv_colour > 0.0f) s += (vx.colour[c] - vx.colour[t]).norm() * inv_colour;
+      return s;
+    };
+    auto on_settle = [&](std::uint32_t c, std::uint32_t t) {
+      anchor[c] = anchor[t];
+      merged_points += static_cast<std::size_t>(vx.count[c]);
+    };
+    absorb_in_rounds(candidates, label, settled_round, round, max_score, adjacent, score,
+                     on_settle);
+  }
+};
 
 /// The small-segment policy at voxel level (see SegmentationParams::voxel_min_segment_size):
 /// 1. voxels of small segments are absorbed by adjacent large segments whose plane and colour
@@ -449,36 +457,36 @@ void settle_small_segments(const Voxels& vx, const SegmentationParams& params, c
   std::vector<std::int64_t> points(static_cast<std::size_t>(num_ranks), 0);
   for (std::size_t c = 0; c < nv; ++c) points[static_cast<std::size_t>(label[c])] += vx.count[c];
   const std::int64_t min_size = params.voxel_min_segment_size;
-  std::vector<std::uint8_t> settled(nv, 1);
+  const float inv_colour = !vx.colour.empty() && params.voxel_colour_distance > 0.0
+                               ? 1.0f / static_cast<float>(params.voxel_colour_distance)
+                               : 0.0f;
+  Absorber ab{vx, tau, inv_colour, {}, label, std::vector<int>(nv, 0), {}, 0, 0};
+  ab.anchor.resize(nv);
+  std::iota(ab.anchor.begin(), ab.anchor.end(), 0u);
   std::vector<std::uint32_t> small;
   for (std::size_t c = 0; c < nv; ++c)
     if (points[static_cast<std::size_t>(label[c])] < min_size) {
-      settled[c] = 0;
+      ab.settled_round[c] = kUnsettled;
       small.push_back(static_cast<std::uint32_t>(c));
     }
   const bool merge = params.small_segment_policy != SmallSegmentPolicy::drop;
   if (merge && !small.empty()) {
     std::vector<PlaneSums> sums(static_cast<std::size_t>(num_ranks));
     for (std::size_t c = 0; c < nv; ++c)
-      if (settled[c])
+      if (ab.settled(static_cast<std::uint32_t>(c)))
         sums[static_cast<std::size_t>(label[c])].add((vx.centroid[c] - origin).cast<double>(),
                                                      vx.normal[c].cast<double>());
-    std::vector<Eigen::Vector3f> seg_normal(static_cast<std::size_t>(num_ranks),
-                                            Eigen::Vector3f::Zero());
+    ab.seg_normal.assign(static_cast<std::size_t>(num_ranks), Eigen::Vector3f::Zero());
     for (std::size_t r = 0; r < sums.size(); ++r)
-      if (sums[r].m > 0.0) seg_normal[r] = sums[r].fit().normal.cast<float>();
-    const float inv_colour = !vx.colour.empty() && params.voxel_colour_distance > 0.0
-                                 ? 1.0f / static_cast<float>(params.voxel_colour_distance)
-                                 : 0.0f;
+      if (sums[r].m > 0.0) ab.seg_normal[r] = sums[r].fit().normal.cast<float>();
     // 1. Absorption where plane and colour fit.
-    absorb(vx, tau, inv_colour, seg_normal, static_cast<float>(params.voxel_absorb_score), label,
-           settled, small, out.merged_points);
+    ab.run(small, static_cast<float>(params.voxel_absorb_score));
     // 2. Clusters of what is left.
     std::vector<std::int32_t> cluster(nv, kNone);
     std::vector<std::uint32_t> members, stack;
     std::int32_t clusters = 0;
     for (std::uint32_t c : small) {
-      if (settled[c] || cluster[c] != kNone) continue;
+      if (ab.settled(c) || cluster[c] != kNone) continue;
       members.clear();
       stack.assign(1, c);
       cluster[c] = clusters;
@@ -490,36 +498,35 @@ void settle_small_segments(const Voxels& vx, const SegmentationParams& params, c
         size += vx.count[v];
         for (std::uint32_t k = vx.nb_begin[v]; k < vx.nb_begin[v + 1]; ++k) {
           const std::uint32_t t = vx.nb[k];
-          if (settled[t] || cluster[t] != kNone) continue;
+          if (ab.settled(t) || cluster[t] != kNone) continue;
           cluster[t] = clusters;
           stack.push_back(t);
         }
       }
       ++clusters;
       if (size < min_size) continue;
-      // A new segment, ranked after every grown one.
+      // A new segment, ranked after every grown one (its voxels are their own anchors).
       const std::int32_t r = num_ranks++;
-      seg_normal.emplace_back(Eigen::Vector3f::Zero());
       PlaneSums cs;
       for (std::uint32_t v : members) {
         label[v] = r;
-        settled[v] = 1;
+        ab.settled_round[v] = ab.round;
         cs.add((vx.centroid[v] - origin).cast<double>(), vx.normal[v].cast<double>());
       }
-      seg_normal.back() = cs.fit().normal.cast<float>();
+      ab.seg_normal.push_back(cs.fit().normal.cast<float>());
     }
     // 3. Absorption of the rest, whatever the score.
-    absorb(vx, tau, inv_colour, seg_normal, std::numeric_limits<float>::max(), label, settled,
-           small, out.merged_points);
+    ab.run(small, std::numeric_limits<float>::max());
     // 3b. Clusters that touch no settled voxel (specks, flying pixels): the segment of the
     // nearest settled voxel within voxel_merge_radius.
     std::vector<std::uint32_t> left, anchors;
     for (std::uint32_t c : small)
-      if (!settled[c]) left.push_back(c);
+      if (!ab.settled(c)) left.push_back(c);
     const float radius = static_cast<float>(params.voxel_merge_radius);
     if (!left.empty() && radius > 0.0f) {
       for (std::size_t c = 0; c < nv; ++c)
-        if (settled[c]) anchors.push_back(static_cast<std::uint32_t>(c));
+        if (ab.settled(static_cast<std::uint32_t>(c)))
+          anchors.push_back(static_cast<std::uint32_t>(c));
       if (!anchors.empty()) {
         VoxelGrid near;
         near.build(vx.centroid, anchors, std::max(radius, 1e-4f));
@@ -540,21 +547,18 @@ void settle_small_segments(const Voxels& vx, const SegmentationParams& params, c
           });
           if (best_label != kNone) found.emplace_back(c, best_label);
         }
-        for (const auto& [c, l] : found) {
-          label[c] = l;
-          settled[c] = 1;
-          out.merged_points += static_cast<std::size_t>(vx.count[c]);
-        }
+        ++ab.round;
+        for (const auto& [c, l] : found) ab.settle(c, l);
         // Their unsettled neighbours follow by adjacency.
-        absorb(vx, tau, inv_colour, seg_normal, std::numeric_limits<float>::max(), label, settled,
-               left, out.merged_points);
+        ab.run(left, std::numeric_limits<float>::max());
       }
     }
   }
+  out.merged_points += ab.merged_points;
   // 4. Unreachable small clusters.
   const bool keep = params.small_segment_policy == SmallSegmentPolicy::merge_then_keep;
   for (std::uint32_t c : small) {
-    if (settled[c]) continue;
+    if (ab.settled(c)) continue;
     if (!keep) {
       label[c] = kNone;
       out.dropped_points += static_cast<std::size_t>(vx.count[c]);
@@ -590,6 +594,12 @@ VoxelGrowth grow_voxels(const Scene& scene, const std::vector<std::uint32_t>& va
   for (std::size_t c = 0; c < nv; ++c)
     label[c] = static_cast<std::int32_t>(find_root(parent, static_cast<std::uint32_t>(label[c])));
   settle_small_segments(vx, params, tau, origin, label, num_ranks, out);
+  // The merge pass again: segments that a seam of small-segment voxels kept apart are now
+  // adjacent (dropped voxels, kNone, take part in no merge).
+  parent = merge_segments(vx, label, num_ranks, params, tau, origin);
+  for (std::size_t c = 0; c < nv; ++c)
+    if (label[c] != kNone)
+      label[c] = static_cast<std::int32_t>(find_root(parent, static_cast<std::uint32_t>(label[c])));
   out.num_ranks = num_ranks;
   out.rank.assign(scene.size(), kNone);
   for (std::size_t s = 0; s < grid.size(); ++s) out.rank[grid.original(s)] = label[grid.cell_of(s)];

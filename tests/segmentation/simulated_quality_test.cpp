@@ -18,6 +18,7 @@
 #include "scenelab/segmentation/quality.hpp"
 #include "scenelab/segmentation/segmentation.hpp"
 #include "scenelab/sim/simulate.hpp"
+#include "segmentation/segment_dump.hpp"
 #include "segmentation/sim_parts.hpp"
 
 namespace scenelab {
@@ -101,6 +102,12 @@ TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
       for (std::size_t e = 0; e < g.edges.size(); ++e) {
         EXPECT_NE(g.edges[e].i, g.edges[e].j);
         EXPECT_LT(g.closest_distance[e], default_context_range(kind));
+      }
+      // SCENELAB_SIM_DUMP=1: the impure segments' part composition (diagnostic output only).
+      const char* dump = std::getenv("SCENELAB_SIM_DUMP");
+      if (dump != nullptr && *dump == '1') {
+        const std::size_t lost = testing::dump_impure_segments(room, s, seg, truth, std::cout);
+        EXPECT_LE(static_cast<double>(lost), (1.0 - q.pure_point_fraction) * s.size() + 1.0);
       }
       sum_pure += q.pure_point_fraction;
       ++scenes;

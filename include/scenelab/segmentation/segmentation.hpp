@@ -146,15 +146,21 @@ struct SegmentationParams {
   double voxel_absorb_score = 2.0;
   /// Metres: small clusters that touch no settled voxel take the segment of the nearest settled
   /// voxel within this distance (then keep / drop as small_segment_policy says).
-  double voxel_merge_radius = 0.15;
+  double voxel_merge_radius = 0.5;
   /// Colour tests (clouds with RGB; 0 turns a test off), Euclidean distances of mean voxel RGB
   /// (0..255): a neighbour joins only when its colour is within voxel_colour_distance of the
-  /// voxel it is reached from and within voxel_region_colour_distance of the segment's mean
-  /// colour; a merge needs the two segments' mean colours within voxel_region_colour_distance.
-  /// Not in the paper (as pcl::RegionGrowingRGB): it separates flat things on flat things
-  /// (posters, boards and doors on walls; papers on desks) whose relief is below the noise.
+  /// voxel it is reached from and of the voxel_step_ancestors voxels before it on the growth path
+  /// (a colour edge blurred over a mixed voxel is still seen), and within
+  /// voxel_region_colour_distance of the segment's mean colour. Not in the paper (as
+  /// pcl::RegionGrowingRGB): it separates flat things on flat things (posters, boards and doors
+  /// on walls; papers on desks) whose relief is below the noise.
   double voxel_colour_distance = 20.0;
-  double voxel_region_colour_distance = 45.0;
+  double voxel_region_colour_distance = 35.0;
+  /// A merge needs the two segments' mean colours within voxel_merge_colour_distance (Euclidean)
+  /// and within voxel_merge_chroma_distance after scaling both to their mean brightness (hue and
+  /// saturation only: one wall lit and in shadow passes, a grey board on a cream wall does not).
+  double voxel_merge_colour_distance = 45.0;
+  double voxel_merge_chroma_distance = 15.0;
 
   /// The paper's rule everywhere (method points): the defaults above without the voxel method.
   static SegmentationParams paper() {

@@ -86,6 +86,12 @@ inline void validate(const SegmentationParams& params) {
   if (!(params.voxel_region_colour_distance >= 0.0) ||
       !std::isfinite(params.voxel_region_colour_distance))
     fail("voxel_region_colour_distance", "must be finite and >= 0 (0: off)");
+  if (!(params.voxel_merge_colour_distance >= 0.0) ||
+      !std::isfinite(params.voxel_merge_colour_distance))
+    fail("voxel_merge_colour_distance", "must be finite and >= 0 (0: off)");
+  if (!(params.voxel_merge_chroma_distance >= 0.0) ||
+      !std::isfinite(params.voxel_merge_chroma_distance))
+    fail("voxel_merge_chroma_distance", "must be finite and >= 0 (0: off)");
   if (!(params.voxel_merge_radius >= 0.0) || !std::isfinite(params.voxel_merge_radius))
     fail("voxel_merge_radius", "must be finite and >= 0");
   if (params.voxel_step_ancestors < 0) fail("voxel_step_ancestors", "must be >= 0");
