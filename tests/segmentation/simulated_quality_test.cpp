@@ -4,6 +4,7 @@
 // (sim_parts.hpp: (instance, label), one part per wall plane and for the floor); the piece-based
 // figure (Scene::segment) is printed as a secondary column. The target is NOT met on every scene
 // (docs/segmentation.md): the asserts are regression floors just below the measured figures.
+// SCENELAB_SIM_DUMP=1 also prints each impure segment's part composition (segment_dump.hpp).
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -112,15 +113,20 @@ TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
       sum_pure += q.pure_point_fraction;
       ++scenes;
       if (custom) continue;
-      // Regression floors (measured 0.897-0.968 pure, 59-151 segments; target 0.95, 30-120).
-      EXPECT_GE(q.pure_point_fraction, 0.87) << kind << " seed " << seed;
-      EXPECT_LT(q.under_segmentation_error, 0.07) << kind << " seed " << seed;
-      EXPECT_GE(seg.num_segments, 30) << kind << " seed " << seed;
-      EXPECT_LE(seg.num_segments, 170) << kind << " seed " << seed;
+      // Regression floors, per scene 0.01 below the measured pure-point share (office 0.970,
+      // 0.968, 0.974; home 0.928, 0.954, 0.894: target 0.95) and UE (<= 0.047); segment counts
+      // measured 49-151 (target 30-120).
+      const bool office = std::string(kind) == "office";
+      const double measured[2][3] = {{0.970, 0.968, 0.974}, {0.928, 0.954, 0.894}};
+      EXPECT_GE(q.pure_point_fraction, measured[office ? 0 : 1][seed - 1] - 0.01)
+          << kind << " seed " << seed;
+      EXPECT_LT(q.under_segmentation_error, 0.055) << kind << " seed " << seed;
+      EXPECT_GE(seg.num_segments, 40) << kind << " seed " << seed;
+      EXPECT_LE(seg.num_segments, 160) << kind << " seed " << seed;
     }
   std::cout << "mean pure-point share " << sum_pure / scenes << "\n";
   if (!custom) {
-    EXPECT_GE(sum_pure / scenes, 0.91);
+    EXPECT_GE(sum_pure / scenes, 0.943);  // measured 0.948
   }
 }
 
