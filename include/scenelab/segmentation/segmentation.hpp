@@ -139,10 +139,12 @@ struct SegmentationParams {
   /// Segments with fewer points are handled by small_segment_policy, at voxel level (see
   /// voxel_absorb_score for the merge_then_* order; drop: their points get kNone).
   int voxel_min_segment_size = 300;
-  /// Absorption of small segments' voxels, first pass: a voxel joins an adjacent large segment only
-  /// when |n_S . (x - x_t)| / tau(d) + |colour - colour_t| / voxel_colour_distance is below this
-  /// (it lies on the segment's plane and has its colour); what is left forms clusters, clusters of
-  /// voxel_min_segment_size points become segments, the rest is absorbed whatever the score.
+  /// Absorption of small segments' voxels, first pass: a voxel x joins an adjacent large segment S
+  /// through its settled neighbour t only when |n_S . (x - a_t)| / tau(d) + |colour - colour_t| /
+  /// voxel_colour_distance is below this, a_t being t's anchor (the grown voxel of S that t's chain
+  /// of absorptions started from; t itself when t was grown): x lies on S's plane where S was
+  /// grown and has t's colour. What is left forms clusters, clusters of voxel_min_segment_size
+  /// points become segments, the rest is absorbed (same score, no limit).
   double voxel_absorb_score = 2.0;
   /// Metres: small clusters that touch no settled voxel take the segment of the nearest settled
   /// voxel within this distance (then keep / drop as small_segment_policy says).
