@@ -15,6 +15,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <queue>
 #include <vector>
 
 #include "scenelab/core/error.hpp"
@@ -707,12 +708,42 @@ class BranchAndBound {
   bool tighten(Node& node, double gap) {
     const int room = budget_.params->max_triplets - static_cast<int>(triplets_.size());
     if (room <= 0 || triangles_.empty()) return false;
-    std::vector<std::pair<double, int>> scored;
+    // Cheap upper bounds first: d <= sum_e [max b_e - b_e(x*)] for the node maximizers x*
+    // (labels_), as the joint max is at least the sum at x*. Triangles are scored exactly in
+    // decreasing order of that bound until it falls below the kTripletsPerRound-th best d.
+    const std::size_t P = p_.pairs.size();
+    pair_top_.assign(P, kMinusInf);
+    pair_at_.assign(P, 0.0);
+    for (std::size_t e = 0; e < P; ++e) {
+      const Pair& q = p_.pairs[e];
+      const double* to_a = &node.messages[(2 * e) * K_];
+      const double* to_b = &node.messages[(2 * e + 1) * K_];
+      for (int s : lists_[q.a])
+        for (int r : lists_[q.b])
+          pair_top_[e] =
+              std::max(pair_top_[e], eff_[e][s * K_ + r] - to_a[s] - to_b[r] +
+                                         0.5 * (phi_[q.a * K_ + s] + phi_[q.b * K_ + r]));
+      const int s = labels_[q.a], r = labels_[q.b];
+      pair_at_[e] =
+          eff_[e][s * K_ + r] - to_a[s] - to_b[r] + 0.5 * (phi_[q.a * K_ + s] + phi_[q.b * K_ + r]);
+    }
+    std::vector<std::pair<double, int>> order;
     for (std::size_t k = 0; k < triangles_.size(); ++k) {
       if (used_[k]) continue;
       const Triplet& t = triangles_[k];
       const std::size_t la = lists_[t.a].size(), lb = lists_[t.b].size(), ld = lists_[t.d].size();
       if ((la < 2) + (lb < 2) + (ld < 2) > 1) continue;  // an edge at most: nothing to gain
+      const double bound = pair_top_[t.ab] - pair_at_[t.ab] + pair_top_[t.ad] - pair_at_[t.ad] +
+                           pair_top_[t.bd] - pair_at_[t.bd];
+      if (bound > 1e-6 * gap) order.push_back({-bound, static_cast<int>(k)});
+    }
+    std::sort(order.begin(), order.end());
+    std::priority_queue<double, std::vector<double>, std::greater<double>> best;  // top d values
+    std::vector<std::pair<double, int>> scored;
+    for (auto [minus_bound, k] : order) {
+      if (static_cast<int>(best.size()) >= kTripletsPerRound && -minus_bound <= best.top()) break;
+      const Triplet& t = triangles_[k];
+      const std::size_t la = lists_[t.a].size(), lb = lists_[t.b].size(), ld = lists_[t.d].size();
       cluster_beliefs(t, node, nullptr);
       double separate = 0.0;
       auto share = [&](std::vector<double>& b, int x, int y) {
@@ -741,7 +772,11 @@ class BranchAndBound {
           }
         }
       const double d = separate - joint;
-      if (d > 1e-6 * gap) scored.push_back({-d, static_cast<int>(k)});
+      if (d > 1e-6 * gap) {
+        scored.push_back({-d, k});
+        best.push(d);
+        if (static_cast<int>(best.size()) > kTripletsPerRound) best.pop();
+      }
     }
     if (scored.empty()) return false;
     std::sort(scored.begin(), scored.end());
@@ -807,7 +842,7 @@ class BranchAndBound {
   std::vector<std::vector<int>> lists_;
   std::vector<std::vector<double>> eff_;
   std::vector<double> phi_, m_a_, m_b_, best_a_, best_b_;
-  std::vector<double> b1_, b2_, b3_, mm1_, mm2_, mm3_, row_;
+  std::vector<double> b1_, b2_, b3_, mm1_, mm2_, mm3_, row_, pair_top_, pair_at_;
   std::vector<int> labels_, candidate_labels_, incumbent_labels_;
   double incumbent_ = kMinusInf;
   double proven_ = kMinusInf;
