@@ -139,22 +139,30 @@ struct SegmentationParams {
   /// Segments with fewer points are handled by small_segment_policy, at voxel level (see
   /// voxel_absorb_score for the merge_then_* order; drop: their points get kNone).
   int voxel_min_segment_size = 300;
-  /// Absorption of small segments' voxels, first pass: a voxel joins an adjacent large segment only
-  /// when |n_S . (x - x_t)| / tau(d) + |colour - colour_t| / voxel_colour_distance is below this
-  /// (it lies on the segment's plane and has its colour); what is left forms clusters, clusters of
-  /// voxel_min_segment_size points become segments, the rest is absorbed whatever the score.
+  /// Absorption of small segments' voxels, first pass: a voxel x joins an adjacent large segment S
+  /// through its settled neighbour t only when |n_S . (x - a_t)| / tau(d) + |colour - colour_t| /
+  /// voxel_colour_distance is below this, a_t being t's anchor (the grown voxel of S that t's chain
+  /// of absorptions started from; t itself when t was grown): x lies on S's plane where S was
+  /// grown and has t's colour. What is left forms clusters, clusters of voxel_min_segment_size
+  /// points become segments, the rest is absorbed (same score, no limit).
   double voxel_absorb_score = 2.0;
   /// Metres: small clusters that touch no settled voxel take the segment of the nearest settled
   /// voxel within this distance (then keep / drop as small_segment_policy says).
-  double voxel_merge_radius = 0.15;
+  double voxel_merge_radius = 0.5;
   /// Colour tests (clouds with RGB; 0 turns a test off), Euclidean distances of mean voxel RGB
   /// (0..255): a neighbour joins only when its colour is within voxel_colour_distance of the
-  /// voxel it is reached from and within voxel_region_colour_distance of the segment's mean
-  /// colour; a merge needs the two segments' mean colours within voxel_region_colour_distance.
-  /// Not in the paper (as pcl::RegionGrowingRGB): it separates flat things on flat things
-  /// (posters, boards and doors on walls; papers on desks) whose relief is below the noise.
+  /// voxel it is reached from and of the voxel_step_ancestors voxels before it on the growth path
+  /// (a colour edge blurred over a mixed voxel is still seen), and within
+  /// voxel_region_colour_distance of the segment's mean colour. Not in the paper (as
+  /// pcl::RegionGrowingRGB): it separates flat things on flat things (posters, boards and doors
+  /// on walls; papers on desks) whose relief is below the noise.
   double voxel_colour_distance = 20.0;
-  double voxel_region_colour_distance = 45.0;
+  double voxel_region_colour_distance = 35.0;
+  /// A merge needs the two segments' mean colours within voxel_merge_colour_distance (Euclidean)
+  /// and within voxel_merge_chroma_distance after scaling both to their mean brightness (hue and
+  /// saturation only: one wall lit and in shadow passes, a grey board on a cream wall does not).
+  double voxel_merge_colour_distance = 45.0;
+  double voxel_merge_chroma_distance = 15.0;
 
   /// The paper's rule everywhere (method points): the defaults above without the voxel method.
   static SegmentationParams paper() {
