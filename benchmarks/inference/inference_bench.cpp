@@ -171,18 +171,24 @@ void report_reduction(benchmark::State& state, const Energy& e) {
 }
 
 // Args: scene, weights.
-void BM_HomeExact(benchmark::State& state) {
-  const Energy& e = home_energies(static_cast<int>(state.range(1)))[state.range(0)];
+// The timed loop of every exact benchmark and its counters (proof, branch-and-bound nodes,
+// value, gap).
+void time_exact(benchmark::State& state, const Energy& e, const ExactParams& params) {
   Labeling r;
   for (auto _ : state) {
-    r = solve_exact(e);
+    r = solve_exact(e, params);
     benchmark::DoNotOptimize(r.label.data());
   }
-  state.counters["nodes"] = e.num_nodes;
   state.counters["optimal"] = r.stats.status == SolveStatus::optimal;
   state.counters["bb_nodes"] = static_cast<double>(r.stats.iterations);
   state.counters["value"] = r.stats.objective;
   state.counters["gap"] = r.stats.bound - r.stats.objective;
+}
+
+void BM_HomeExact(benchmark::State& state) {
+  const Energy& e = home_energies(static_cast<int>(state.range(1)))[state.range(0)];
+  time_exact(state, e, ExactParams{});
+  state.counters["nodes"] = e.num_nodes;
   report_reduction(state, e);
 }
 
@@ -195,14 +201,7 @@ void BM_AblationExactHome(benchmark::State& state) {
   params.split_components = !(state.range(2) & 2);
   if (state.range(2) & 4) params.max_triplets = 0;
   params.time_limit_seconds = 60;
-  Labeling r;
-  for (auto _ : state) {
-    r = solve_exact(e, params);
-    benchmark::DoNotOptimize(r.label.data());
-  }
-  state.counters["optimal"] = r.stats.status == SolveStatus::optimal;
-  state.counters["bb_nodes"] = static_cast<double>(r.stats.iterations);
-  state.counters["value"] = r.stats.objective;
+  time_exact(state, e, params);
 }
 
 struct Comparison {
@@ -312,14 +311,7 @@ void BM_SyntheticExact(benchmark::State& state) {
   const Energy& e = synthetic(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
   ExactParams params;
   params.time_limit_seconds = 60;
-  Labeling r;
-  for (auto _ : state) {
-    r = solve_exact(e, params);
-    benchmark::DoNotOptimize(r.label.data());
-  }
-  state.counters["optimal"] = r.stats.status == SolveStatus::optimal;
-  state.counters["bb_nodes"] = static_cast<double>(r.stats.iterations);
-  state.counters["gap"] = r.stats.bound - r.stats.objective;
+  time_exact(state, e, params);
   report_reduction(state, e);
 }
 

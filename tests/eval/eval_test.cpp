@@ -92,16 +92,26 @@ TEST(Experiment, MaxClassPredictsTheTrainingMajority) {
   }
 }
 
-TEST(Experiment, TestScenesDoNotTouchTraining) {
+// Eight noisy synthetic scenes and a node-only protocol with a two-value C grid on 2 inner folds.
+SegmentDataset leak_test_dataset() {
   testing::SyntheticParams sp;
   sp.scenes = 8;
   sp.noise = 0.5;
-  const auto ds = testing::synthetic_dataset(sp);
+  return testing::synthetic_dataset(sp);
+}
+
+ExperimentParams leak_test_params() {
   ExperimentParams p;
   p.variant = "node_only";
-  p.folds = 4;
   p.C_grid = {0.1, 10.0};
   p.inner_folds = 2;
+  return p;
+}
+
+TEST(Experiment, TestScenesDoNotTouchTraining) {
+  const auto ds = leak_test_dataset();
+  ExperimentParams p = leak_test_params();
+  p.folds = 4;
   const auto folds = make_folds(ds, 4);
   const Fold& fold = folds[1];
   // Perturb every test scene's features and labels.
@@ -128,15 +138,9 @@ TEST(Experiment, TestScenesDoNotTouchTraining) {
 }
 
 TEST(Experiment, InnerCvChoosesNodeBinsFromTheTrainingScenesOnly) {
-  testing::SyntheticParams sp;
-  sp.scenes = 8;
-  sp.noise = 0.5;
-  const auto ds = testing::synthetic_dataset(sp);
-  ExperimentParams p;
-  p.variant = "node_only";
-  p.C_grid = {0.1, 10.0};
+  const auto ds = leak_test_dataset();
+  ExperimentParams p = leak_test_params();
   p.node_bins_grid = {3, 10};
-  p.inner_folds = 2;
   const auto folds = make_folds(ds, 4);
   const Fold& fold = folds[2];
   SegmentDataset changed = ds;
