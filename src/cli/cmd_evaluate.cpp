@@ -261,30 +261,35 @@ const Registration kEvaluate{
       cmd->callback([=] { run_evaluate(*o, *folds, *max_folds, *inference, *mip_limit, *json); });
     }};
 
-const Registration kTrain{
-    "train", [](CLI::App& app) {
-      auto* cmd = app.add_subcommand("train", "train a model on every scene of a Cornell dataset");
-      auto o = std::make_shared<CommonOptions>();
-      auto out = std::make_shared<std::string>();
-      add_common(cmd, *o);
-      cmd->add_option("--out", *out, "model file to write")->required();
-      cmd->callback([=] {
-        ExperimentParams p = to_params(*o);
-        if (p.variant == "max_class") throw InvalidArgument("max_class is not a trainable model");
-        const SegmentDataset dataset = read_cornell(o->dataset);
-        std::vector<int> all(dataset.scenes.size());
-        for (std::size_t s = 0; s < all.size(); ++s) all[s] = static_cast<int>(s);
-        const Selection sel = select_hyperparameters(dataset, all, p);
-        const double C = sel.C;
-        p.node_bins_grid.clear();
-        if (!sel.node_bins.empty()) p.node_bins = sel.node_bins;
-        TrainResult rec;
-        const Model model = train_on(dataset, all, p, C, &rec);
-        save_model(model, *out);
-        std::cerr << "trained " << p.variant << " at C " << C << " in " << rec.history.size()
-                  << " iterations, " << rec.seconds << " s; wrote " << *out << "\n";
-      });
-    }};
+const Registration kTrain{"train", [](CLI::App& app) {
+                            auto* cmd = app.add_subcommand(
+                                "train", "train a model on every scene of a Cornell dataset");
+                            auto o = std::make_shared<CommonOptions>();
+                            auto out = std::make_shared<std::string>();
+                            add_common(cmd, *o);
+                            cmd->add_option("--out", *out, "model file to write")->required();
+                            cmd->callback([=] {
+                              ExperimentParams p = to_params(*o);
+                              if (p.variant == "max_class")
+                                throw InvalidArgument("max_class is not a trainable model");
+                              const SegmentDataset dataset = read_cornell(o->dataset);
+                              std::vector<int> all(dataset.scenes.size());
+                              for (std::size_t s = 0; s < all.size(); ++s)
+                                all[s] = static_cast<int>(s);
+                              const Selection sel = select_hyperparameters(dataset, all, p);
+                              const double C = sel.C;
+                              p.node_bins_grid.clear();
+                              if (!sel.node_bins.empty()) p.node_bins = sel.node_bins;
+                              TrainResult rec;
+                              const Model model = train_on(dataset, all, p, C, &rec);
+                              save_model(model, *out);
+                              std::cerr << "trained " << p.variant << " at C " << C;
+                              if (!sel.node_bins.empty())
+                                std::cerr << " with " << sel.node_bins[0] << " node bins";
+                              std::cerr << " in " << rec.history.size() << " iterations, "
+                                        << rec.seconds << " s; wrote " << *out << "\n";
+                            });
+                          }};
 
 }  // namespace
 }  // namespace scenelab::cli
