@@ -306,10 +306,11 @@ Selection select_hyperparameters(const SegmentDataset& dataset, const std::vecto
                                  const ExperimentParams& params) {
   std::vector<double> Cs = params.C > 0.0 ? std::vector<double>{params.C} : params.C_grid;
   if (Cs.empty()) throw InvalidArgument("empty C grid");
-  std::vector<int> bins =
-      params.node_bins_grid.size() > 1 ? params.node_bins_grid : std::vector<int>{0};
-  for (int b : bins)
-    if (b < 0) throw InvalidArgument("node bins must be positive, got " + std::to_string(b));
+  // 0 stands for params.node_bins (no grid); a one-value grid is that binning without a choice.
+  for (int b : params.node_bins_grid)
+    if (b < 1) throw InvalidArgument("node bins must be positive, got " + std::to_string(b));
+  const std::vector<int> bins =
+      params.node_bins_grid.empty() ? std::vector<int>{0} : params.node_bins_grid;
   Selection out;
   out.C = Cs[0];
   if (bins[0] > 0) out.node_bins = {bins[0]};

@@ -166,6 +166,15 @@ TEST(Experiment, InnerCvChoosesNodeBinsFromTheTrainingScenesOnly) {
   EXPECT_EQ(a.node_bins, b.node_bins);
   for (std::size_t c = 0; c < a.candidates.size(); ++c)
     EXPECT_EQ(a.candidates[c].accuracy, b.candidates[c].accuracy);
+  // One value is that binning without a choice; a value below 1 is rejected.
+  ExperimentParams one = p;
+  one.node_bins_grid = {7};
+  one.C = 1.0;
+  const Selection single = select_hyperparameters(ds, fold.train, one);
+  EXPECT_TRUE(single.candidates.empty());
+  EXPECT_EQ(single.node_bins, std::vector<int>{7});
+  one.node_bins_grid = {10, 0};
+  EXPECT_THROW(select_hyperparameters(ds, fold.train, one), InvalidArgument);
   // The fold report states the binning its final model used, and that model has it.
   p.max_folds = 1;
   const ExperimentReport r = run_experiment(ds, p);

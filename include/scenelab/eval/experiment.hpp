@@ -33,9 +33,9 @@ struct ExperimentParams {
   /// Scales of the node binning when re-binning (fit_binning with several scales: merged
   /// thresholds); empty: the dataset's single scale (10 for Cornell, the paper's).
   std::vector<int> node_bins;
-  /// More than one value: the inner cross-validation also chooses the node binning, one scale
-  /// from this list (jointly with C; the pair with the best inner accuracy wins, the first in
-  /// grid order on ties). Overrides node_bins.
+  /// Non-empty: the node binning is one scale from this list, chosen by the inner
+  /// cross-validation jointly with C when there are several (the pair with the best inner
+  /// accuracy wins, the first in grid order on ties). Overrides node_bins.
   std::vector<int> node_bins_grid;
   /// Associative edge columns = dataset.num_assoc_edge_features * this (the Cornell files give A
   /// in raw edge features; each is 10 binned columns).
