@@ -45,6 +45,13 @@ struct CommonOptions {
   double oracle_time_limit = 2.0;
   long long oracle_max_nodes = 0;
   int cache_passes = 5;
+  int inner_folds = 3;
+  int inner_repeats = 1;
+  int inner_passes = 0;
+  std::string selection_score = "mean";
+  bool warm_path = false;
+  int path_passes = 0;
+  std::string final_model = "selected";
 };
 
 void add_common(CLI::App* cmd, CommonOptions& o) {
@@ -55,6 +62,21 @@ void add_common(CLI::App* cmd, CommonOptions& o) {
   cmd->add_option("--loss", o.loss, "micro or macro (class-weighted) Hamming loss");
   cmd->add_option("--C", o.C, "fixed C (default: chosen by cross-validation inside training)");
   cmd->add_option("--C-grid", o.C_grid, "C values tried by the inner cross-validation");
+  cmd->add_option("--inner-folds", o.inner_folds, "folds of the inner C cross-validation");
+  cmd->add_option("--inner-repeats", o.inner_repeats,
+                  "repeats of the inner cross-validation (repeat r >= 1: scenes permuted, seed r)");
+  cmd->add_option("--inner-passes", o.inner_passes,
+                  "bcfw passes of the inner cross-validation's trainings (0: --passes)");
+  cmd->add_option("--selection-score", o.selection_score,
+                  "inner-CV score: mean (of the inner folds' accuracies) or pooled (correct over "
+                  "all inner test nodes)");
+  cmd->add_flag("--warm-path", o.warm_path,
+                "bcfw inner CV: each split's C grid ascending, warm-started from the previous C");
+  cmd->add_option("--path-passes", o.path_passes,
+                  "bcfw passes of each warm-started C after the first (0: the inner passes)");
+  cmd->add_option("--final-model", o.final_model,
+                  "selected (trained at the C chosen by inner CV) or average (mean weights of the "
+                  "models at every C of the grid, no inner CV)");
   cmd->add_option("--max-iterations", o.max_iterations, "cutting-plane iteration cap");
   cmd->add_option("--epsilon", o.epsilon, "cutting-plane stopping tolerance");
   cmd->add_option("--threads", o.threads, "separation-oracle threads");
@@ -131,6 +153,22 @@ ExperimentParams to_params(const CommonOptions& o) {
   if (o.fold_threads < 1) throw InvalidArgument("--fold-threads must be at least 1");
   p.fold_threads = o.fold_threads;
   p.cache_passes = o.cache_passes;
+  if (o.inner_folds < 2) throw InvalidArgument("--inner-folds must be at least 2");
+  if (o.inner_repeats < 1) throw InvalidArgument("--inner-repeats must be at least 1");
+  if (o.inner_passes < 0) throw InvalidArgument("--inner-passes must be at least 0");
+  if (o.selection_score != "mean" && o.selection_score != "pooled")
+    throw InvalidArgument("--selection-score must be mean or pooled, got '" + o.selection_score +
+                          "'");
+  p.inner_folds = o.inner_folds;
+  p.inner_repeats = o.inner_repeats;
+  p.inner_passes = o.inner_passes;
+  p.selection_score = o.selection_score;
+  if (o.path_passes < 0) throw InvalidArgument("--path-passes must be at least 0");
+  if (o.final_model != "selected" && o.final_model != "average")
+    throw InvalidArgument("--final-model must be selected or average, got '" + o.final_model + "'");
+  p.warm_path = o.warm_path;
+  p.path_passes = o.path_passes;
+  p.final_model = o.final_model;
   p.train.epsilon = o.epsilon;
   p.train.threads = std::max(1, o.threads);
   p.train.progress = o.progress;

@@ -5,10 +5,12 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <exception>
 #include <map>
 #include <numeric>
+#include <random>
 #include <thread>
 
 #include "scenelab/core/error.hpp"
@@ -138,7 +140,8 @@ Model make_fold_model(const SegmentDataset& dataset, const std::vector<int>& tra
 }
 
 Model train_on(const SegmentDataset& dataset, const std::vector<int>& train,
-               const ExperimentParams& params, double C, TrainResult* record) {
+               const ExperimentParams& params, double C, TrainResult* record, const BcfwState* warm,
+               BcfwState* state) {
   Model model = make_fold_model(dataset, train, params);
   std::vector<SegmentScene> kept;
   for (int s : train) kept.push_back(drop_unlabelled(dataset.scenes[static_cast<std::size_t>(s)]));
@@ -176,6 +179,8 @@ Model train_on(const SegmentDataset& dataset, const std::vector<int>& train,
     bp.node_only_constraint = tp.node_only_constraint;
     bp.progress = tp.progress;
     bp.prior = tp.prior;
+    bp.warm_start = warm;
+    bp.final_state = state;
     r = train_bcfw(model, examples, bp);
   } else if (params.trainer == "ssvm") {
     r = train_ssvm(model, examples, tp);
@@ -278,29 +283,65 @@ void run_jobs(int jobs, int threads, const Job& job) {
     if (e) std::rethrow_exception(e);
 }
 
-double accuracy(const Model& model, const SegmentDataset& dataset, const std::vector<int>& test,
-                const ExperimentParams& params, const std::string& method) {
+// Correct and total over the test scenes (nodes; attribute indicators for attribute models).
+struct Counts {
   long correct = 0, total = 0;
+};
+
+Counts count_correct(const Model& model, const SegmentDataset& dataset,
+                     const std::vector<int>& test, const ExperimentParams& params,
+                     const std::string& method) {
+  Counts c;
   for (int s : test) {
     const SegmentScene scene = drop_unlabelled(dataset.scenes[static_cast<std::size_t>(s)]);
     if (params.label_space == LabelSpace::attributes) {
       const Eigen::MatrixXd pred = predict_multilabel(model, scene);
       const Eigen::MatrixXd truth = target_matrix(model, scene);
-      // F1-like agreement over indicators for choosing C.
-      correct += static_cast<long>(((pred.array() >= 0.5) == (truth.array() >= 0.5)).count());
-      total += truth.size();
+      // Agreement over indicators for choosing C.
+      c.correct += static_cast<long>(((pred.array() >= 0.5) == (truth.array() >= 0.5)).count());
+      c.total += truth.size();
       continue;
     }
     const auto labels = predict_labels(model, scene, method, params.mip_time_limit_seconds);
     for (std::size_t i = 0; i < labels.size(); ++i) {
-      correct += labels[i] == scene.labels[i];
-      ++total;
+      c.correct += labels[i] == scene.labels[i];
+      ++c.total;
     }
   }
-  return total ? static_cast<double>(correct) / total : 0.0;
+  return c;
 }
 
 }  // namespace
+
+std::vector<Fold> inner_splits(const std::vector<int>& train, int k, int repeats) {
+  const int n = static_cast<int>(train.size());
+  if (k < 2 || k > n)
+    throw InvalidArgument("cannot make " + std::to_string(k) + " inner folds of " +
+                          std::to_string(n) + " training scenes");
+  if (repeats < 1)
+    throw InvalidArgument("inner repeats must be at least 1, got " + std::to_string(repeats));
+  std::vector<Fold> out;
+  for (int r = 0; r < repeats; ++r) {
+    std::vector<int> order = train;
+    if (r > 0) {
+      // Fisher-Yates with explicit modulo draws: std::shuffle and the standard distributions
+      // may differ between library implementations, mt19937_64's sequence does not.
+      std::mt19937_64 rng(static_cast<std::uint64_t>(r));
+      for (int i = n - 1; i > 0; --i) {
+        const auto j = static_cast<int>(rng() % static_cast<std::uint64_t>(i + 1));
+        std::swap(order[static_cast<std::size_t>(i)], order[static_cast<std::size_t>(j)]);
+      }
+    }
+    for (int f = 0; f < k; ++f) {
+      Fold fold;
+      for (int s = 0; s < n; ++s)
+        (s >= f * n / k && s < (f + 1) * n / k ? fold.test : fold.train)
+            .push_back(order[static_cast<std::size_t>(s)]);
+      out.push_back(std::move(fold));
+    }
+  }
+  return out;
+}
 
 Selection select_hyperparameters(const SegmentDataset& dataset, const std::vector<int>& train,
                                  const ExperimentParams& params) {
@@ -314,19 +355,25 @@ Selection select_hyperparameters(const SegmentDataset& dataset, const std::vecto
   Selection out;
   out.C = Cs[0];
   if (bins[0] > 0) out.node_bins = {bins[0]};
+  if (params.selection_score != "mean" && params.selection_score != "pooled")
+    throw InvalidArgument("selection score must be mean or pooled, got '" + params.selection_score +
+                          "'");
   const int k = std::min<int>(params.inner_folds, static_cast<int>(train.size()));
   const int G = static_cast<int>(Cs.size() * bins.size());
   if (G == 1 || k < 2) return out;
+  const std::vector<Fold> splits = inner_splits(train, k, params.inner_repeats);
+  const int S = static_cast<int>(splits.size());
   // Inner inference: the test-time solver's optimum (exact for mip and exact: both return the
   // one-label MAP), or QPBO-rounded when the test folds use QPBO.
   const std::string method = params.inference == "qpbo" ? "qpbo" : "exact";
-  const int jobs = G * k;
-  // The (candidate, inner fold) trainings are independent: run them on params.train.threads
+  const int jobs = G * S;
+  // The (candidate, inner split) trainings are independent: run them on params.train.threads
   // threads, each training single-threaded. Results are written by job index, so the choice
   // does not depend on the thread schedule.
   const int threads = std::max(1, std::min(params.train.threads, jobs));
   ExperimentParams inner = params;
   if (threads > 1) inner.train.threads = 1;
+  if (params.inner_passes > 0) inner.passes = params.inner_passes;
   inner.node_bins_grid.clear();
   auto candidate = [&](int g) {
     Selection::Candidate c;
@@ -334,30 +381,64 @@ Selection select_hyperparameters(const SegmentDataset& dataset, const std::vecto
     c.C = Cs[static_cast<std::size_t>(g) % Cs.size()];
     return c;
   };
-  std::vector<double> acc(static_cast<std::size_t>(jobs), 0.0);
-  run_jobs(jobs, threads, [&](int job) {
-    const Selection::Candidate c = candidate(job / k);
-    const int f = job % k;
-    std::vector<int> inner_train, inner_test;
-    const int n = static_cast<int>(train.size());
-    for (int s = 0; s < n; ++s)
-      (s >= f * n / k && s < (f + 1) * n / k ? inner_test : inner_train)
-          .push_back(train[static_cast<std::size_t>(s)]);
-    ExperimentParams p = inner;
-    if (c.node_bins > 0) p.node_bins = {c.node_bins};
-    const Model model = train_on(dataset, inner_train, p, c.C);
-    acc[static_cast<std::size_t>(job)] = accuracy(model, dataset, inner_test, p, method);
-  });
+  std::vector<Counts> counts(static_cast<std::size_t>(jobs));
+  if (params.warm_path && params.trainer == "bcfw") {
+    // One job per (bins, split): the C grid in ascending order, each C warm-started from the
+    // previous one's dual point.
+    std::vector<int> ascending(Cs.size());
+    std::iota(ascending.begin(), ascending.end(), 0);
+    std::stable_sort(ascending.begin(), ascending.end(), [&](int a, int b) {
+      return Cs[static_cast<std::size_t>(a)] < Cs[static_cast<std::size_t>(b)];
+    });
+    const int B = static_cast<int>(bins.size());
+    const int path_jobs = B * S;
+    run_jobs(path_jobs, std::max(1, std::min(params.train.threads, path_jobs)), [&](int job) {
+      const int b = job / S;
+      const Fold& split = splits[static_cast<std::size_t>(job % S)];
+      ExperimentParams p = inner;
+      if (bins[static_cast<std::size_t>(b)] > 0) p.node_bins = {bins[static_cast<std::size_t>(b)]};
+      BcfwState state;
+      bool first = true;
+      for (int ci : ascending) {
+        const int g = b * static_cast<int>(Cs.size()) + ci;
+        BcfwState next;
+        ExperimentParams q = p;
+        if (!first && params.path_passes > 0) q.passes = params.path_passes;
+        const Model model = train_on(dataset, split.train, q, Cs[static_cast<std::size_t>(ci)],
+                                     nullptr, first ? nullptr : &state, &next);
+        counts[static_cast<std::size_t>(g * S + job % S)] =
+            count_correct(model, dataset, split.test, q, method);
+        state = std::move(next);
+        first = false;
+      }
+    });
+  } else
+    run_jobs(jobs, threads, [&](int job) {
+      const Selection::Candidate c = candidate(job / S);
+      const Fold& split = splits[static_cast<std::size_t>(job % S)];
+      ExperimentParams p = inner;
+      if (c.node_bins > 0) p.node_bins = {c.node_bins};
+      const Model model = train_on(dataset, split.train, p, c.C);
+      counts[static_cast<std::size_t>(job)] = count_correct(model, dataset, split.test, p, method);
+    });
   double best = -1.0;
   for (int g = 0; g < G; ++g) {
-    double sum = 0.0;
-    for (int f = 0; f < k; ++f) sum += acc[static_cast<std::size_t>(g * k + f)];
+    double mean = 0.0;
+    long correct = 0, total = 0;
+    for (int f = 0; f < S; ++f) {
+      const Counts& n = counts[static_cast<std::size_t>(g * S + f)];
+      mean += n.total ? static_cast<double>(n.correct) / n.total : 0.0;
+      correct += n.correct;
+      total += n.total;
+    }
     Selection::Candidate c = candidate(g);
-    c.accuracy = sum / k;
+    c.accuracy = params.selection_score == "pooled"
+                     ? (total ? static_cast<double>(correct) / total : 0.0)
+                     : mean / S;
     out.candidates.push_back(c);
     if (params.train.progress)
-      std::fprintf(stderr, "C %.4g node bins %d inner-CV accuracy %.4f\n", c.C, c.node_bins,
-                   c.accuracy);
+      std::fprintf(stderr, "C %.4g node bins %d inner-CV %s accuracy %.4f\n", c.C, c.node_bins,
+                   params.selection_score.c_str(), c.accuracy);
     if (c.accuracy > best + 1e-12) {
       best = c.accuracy;
       out.C = c.C;
@@ -391,6 +472,11 @@ ExperimentReport run_experiment(const SegmentDataset& dataset, const ExperimentP
                     : static_cast<int>(dataset.label_set.attribute_names.size());
   const bool max_class = params.variant == "max_class";
   if (!max_class) (void)parse_variant(params.variant);
+  if (params.final_model != "selected" && params.final_model != "average")
+    throw InvalidArgument("final model must be selected or average, got '" + params.final_model +
+                          "'");
+  if (params.final_model == "average" && params.C <= 0.0 && params.C_grid.empty())
+    throw InvalidArgument("empty C grid");
   std::vector<Metrics> per_fold, per_fold_qpbo;
   std::vector<double> all_ms;
   const int nfolds = params.max_folds > 0
@@ -420,6 +506,26 @@ ExperimentReport run_experiment(const SegmentDataset& dataset, const ExperimentP
         for (int l : dataset.scenes[static_cast<std::size_t>(s)].labels)
           if (l >= 0) ++count[static_cast<std::size_t>(l)];
       majority = static_cast<int>(std::max_element(count.begin(), count.end()) - count.begin());
+    } else if (params.final_model == "average" && params.C <= 0.0) {
+      // The ensemble of the grid's models on all training scenes (no inner CV): the same
+      // layout and binning for every C, so the mean of the weights is one linear model.
+      ExperimentParams chosen = params;
+      chosen.node_bins_grid.clear();
+      if (!params.node_bins_grid.empty()) chosen.node_bins = {params.node_bins_grid[0]};
+      fr.node_bins = chosen.node_bins;
+      const auto fit_start = std::chrono::steady_clock::now();
+      Eigen::VectorXd sum;
+      fr.converged = true;
+      for (double C : params.C_grid) {
+        TrainResult rec;
+        model = train_on(dataset, fold.train, chosen, C, &rec);
+        sum = sum.size() ? Eigen::VectorXd(sum + model.w) : model.w;
+        fr.iterations += static_cast<int>(rec.history.size());
+        fr.converged = fr.converged && rec.converged;
+      }
+      model.w = sum / static_cast<double>(params.C_grid.size());
+      fr.fit_seconds =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - fit_start).count();
     } else {
       const Selection sel = select_hyperparameters(dataset, fold.train, params);
       fr.C = sel.C;

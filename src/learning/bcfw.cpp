@@ -80,6 +80,33 @@ TrainResult train_bcfw(Model& model, const std::vector<TrainingExample>& example
     }
     return block_gap;
   };
+  if (params.warm_start) {
+    const BcfwState& ws = *params.warm_start;
+    if (ws.C <= 0.0 || ws.v_block.size() != static_cast<std::size_t>(n) ||
+        ws.l_block.size() != static_cast<std::size_t>(n) ||
+        ws.corners.size() != static_cast<std::size_t>(n))
+      throw InvalidArgument(
+          "warm start: the state is not from a run on these " + std::to_string(n) + " examples",
+          "train_bcfw");
+    const double scale = params.C / ws.C;
+    for (int i = 0; i < n; ++i) {
+      const auto si = static_cast<std::size_t>(i);
+      if (ws.v_block[si].size() != D)
+        throw InvalidArgument("warm start: block " + std::to_string(i) + " has " +
+                                  std::to_string(ws.v_block[si].size()) + " weights, the model " +
+                                  std::to_string(D),
+                              "train_bcfw");
+      v_block[si] = scale * ws.v_block[si];
+      l_block[si] = ws.l_block[si];
+      v += v_block[si];
+      l += l_block[si];
+      if (params.cache_size > 0)
+        for (const auto& [cv, cl] : ws.corners[si])
+          if (static_cast<int>(cache[si].size()) < params.cache_size)
+            cache[si].push_back(Corner{scale * cv, cl, ++clock});
+    }
+    v_avg = v;
+  }
   auto remember = [&](int i, Eigen::VectorXd v_s, double l_s) {
     auto& c = cache[static_cast<std::size_t>(i)];
     for (Corner& k : c)
@@ -154,6 +181,16 @@ TrainResult train_bcfw(Model& model, const std::vector<TrainingExample>& example
       result.converged = true;
       break;
     }
+  }
+  if (params.final_state) {
+    BcfwState& st = *params.final_state;
+    st.C = params.C;
+    st.v_block = v_block;
+    st.l_block = l_block;
+    st.corners.assign(static_cast<std::size_t>(n), {});
+    for (int i = 0; i < n; ++i)
+      for (const Corner& c : cache[static_cast<std::size_t>(i)])
+        st.corners[static_cast<std::size_t>(i)].emplace_back(c.v, c.l);
   }
   model.w = w0 + (params.average ? v_avg : v);
   result.w = model.w;

@@ -9,6 +9,7 @@
 
 #include "scenelab/core/dataset.hpp"
 #include "scenelab/eval/metrics.hpp"
+#include "scenelab/learning/bcfw.hpp"
 #include "scenelab/learning/ssvm.hpp"
 #include "scenelab/model/model.hpp"
 
@@ -24,6 +25,24 @@ struct ExperimentParams {
   double C = 0.0;                 ///< > 0: use this C; 0: choose from C_grid by inner CV
   std::vector<double> C_grid = {0.3, 3.0, 30.0};
   int inner_folds = 3;
+  /// Repeats of the inner k-fold cross-validation (inner_splits): repeat 0 is the contiguous
+  /// split, every further repeat a seeded permutation of the training scenes first.
+  int inner_repeats = 1;
+  /// Passes of the bcfw trainings inside the inner cross-validation (0: `passes`).
+  int inner_passes = 0;
+  /// Inner-CV score of a candidate: "mean" (the mean over inner test sets of their accuracy)
+  /// or "pooled" (correct / total over every inner test node of every repeat).
+  std::string selection_score = "mean";
+  /// bcfw: the inner CV trains each split's C grid in ascending order, every C after the first
+  /// warm-started from the previous C's dual point (BcfwState, rescaled) and trained for
+  /// `path_passes` passes (0: the inner passes). Cheaper C paths for larger grids.
+  bool warm_path = false;
+  int path_passes = 0;
+  /// Final model of a fold: "selected" (trained at the C chosen by the inner CV) or "average"
+  /// (no inner CV: the models trained at every C of C_grid on all training scenes, their
+  /// weights averaged; the scores are linear in w, so this is one linear model whose energy
+  /// is the mean of the candidates' energies).
+  std::string final_model = "selected";
   /// Folds trained and tested concurrently (each then selects C on one thread); 1: serial.
   /// MIP test inference always runs the folds serially (GLPK is not re-entrant).
   int fold_threads = 2;
@@ -105,8 +124,11 @@ Model make_fold_model(const SegmentDataset& dataset, const std::vector<int>& tra
                       const ExperimentParams& params);
 
 /// Trains on `train` scenes (unlabelled nodes removed) at C.
+/// bcfw only: starts from `warm` (see BcfwParams::warm_start) and stores the final dual point
+/// in `state` when they are set.
 Model train_on(const SegmentDataset& dataset, const std::vector<int>& train,
-               const ExperimentParams& params, double C, TrainResult* record = nullptr);
+               const ExperimentParams& params, double C, TrainResult* record = nullptr,
+               const BcfwState* warm = nullptr, BcfwState* state = nullptr);
 
 /// One label per node by `method` ("mip", "exact", "qpbo" = QPBO then rounded). Sets the
 /// solver's milliseconds and whether it proved optimality.
@@ -128,6 +150,13 @@ struct Selection {
   };
   std::vector<Candidate> candidates;
 };
+
+/// The inner cross-validation's splits of `train` (scene indices): `repeats` times `k` folds,
+/// repeat-major. Repeat 0 is k contiguous groups in the given order; repeat r >= 1 permutes the
+/// scenes first by a Fisher-Yates shuffle driven by std::mt19937_64 seeded with r (the same on
+/// every platform). Each repeat puts every scene in exactly one inner test set. Depends on
+/// `train` alone (never on other scenes of the dataset).
+std::vector<Fold> inner_splits(const std::vector<int>& train, int k, int repeats);
 
 /// Chooses C (from params.C_grid, or params.C when > 0) and, when params.node_bins_grid has
 /// several values, the node binning scale, by inner cross-validation on `train` only.

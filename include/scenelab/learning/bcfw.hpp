@@ -11,6 +11,18 @@
 
 namespace scenelab {
 
+/// The dual point of a BCFW run: per example its block (v_i, l_i) of the last iterate and its
+/// cached corners, at the C of the run. A run at another C' started from it (a warm start along
+/// a C path) scales the blocks and corners by C' / C: every example keeps the same convex
+/// combination of its corners (v_i = C sum_y alpha_i(y) psi_i(y) / n, l_i free of C), which is a
+/// feasible dual point of the problem at C'.
+struct BcfwState {
+  double C = 0.0;
+  std::vector<Eigen::VectorXd> v_block;
+  std::vector<double> l_block;
+  std::vector<std::vector<std::pair<Eigen::VectorXd, double>>> corners;  ///< (v, l) at C
+};
+
 struct BcfwParams {
   double C = 1.0;
   int passes = 100;             ///< passes over the examples (n oracle calls each)
@@ -36,6 +48,10 @@ struct BcfwParams {
   /// search, the same dual). 0 turns either off (plain BCFW).
   int cache_size = 8;
   int cache_passes = 5;
+  /// Start from this dual point (rescaled to C) instead of zero; it must come from a run on the
+  /// same examples, model layout and prior. The returned average restarts at the warm point.
+  const BcfwState* warm_start = nullptr;
+  BcfwState* final_state = nullptr;  ///< when set, receives the last iterate's dual point
 };
 
 /// Trains model.w in place; history has one record per pass (dual_objective: the FW dual
