@@ -52,6 +52,7 @@ struct CommonOptions {
   bool warm_path = false;
   int path_passes = 0;
   std::string final_model = "selected";
+  bool average_candidate = false;
 };
 
 void add_common(CLI::App* cmd, CommonOptions& o) {
@@ -77,6 +78,8 @@ void add_common(CLI::App* cmd, CommonOptions& o) {
   cmd->add_option("--final-model", o.final_model,
                   "selected (trained at the C chosen by inner CV) or average (mean weights of the "
                   "models at every C of the grid, no inner CV)");
+  cmd->add_flag("--average-candidate", o.average_candidate,
+                "inner CV also scores the average of the grid's models (C 0 when it wins)");
   cmd->add_option("--max-iterations", o.max_iterations, "cutting-plane iteration cap");
   cmd->add_option("--epsilon", o.epsilon, "cutting-plane stopping tolerance");
   cmd->add_option("--threads", o.threads, "separation-oracle threads");
@@ -169,6 +172,7 @@ ExperimentParams to_params(const CommonOptions& o) {
   p.warm_path = o.warm_path;
   p.path_passes = o.path_passes;
   p.final_model = o.final_model;
+  p.average_candidate = o.average_candidate;
   p.train.epsilon = o.epsilon;
   p.train.threads = std::max(1, o.threads);
   p.train.progress = o.progress;
@@ -310,6 +314,10 @@ const Registration kTrain{"train", [](CLI::App& app) {
                               ExperimentParams p = to_params(*o);
                               if (p.variant == "max_class")
                                 throw InvalidArgument("max_class is not a trainable model");
+                              if (p.average_candidate || p.final_model != "selected")
+                                throw InvalidArgument(
+                                    "--average-candidate and --final-model average are "
+                                    "evaluate options");
                               const SegmentDataset dataset = read_cornell(o->dataset);
                               std::vector<int> all(dataset.scenes.size());
                               for (std::size_t s = 0; s < all.size(); ++s)

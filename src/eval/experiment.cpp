@@ -381,7 +381,18 @@ Selection select_hyperparameters(const SegmentDataset& dataset, const std::vecto
     c.C = Cs[static_cast<std::size_t>(g) % Cs.size()];
     return c;
   };
-  std::vector<Counts> counts(static_cast<std::size_t>(jobs));
+  const int B = static_cast<int>(bins.size());
+  const bool with_average = params.average_candidate && Cs.size() > 1;
+  const int A = with_average ? B : 0;  // average candidates g = G + b
+  std::vector<Counts> counts(static_cast<std::size_t>((G + A) * S));
+  std::vector<Eigen::VectorXd> weights(with_average ? static_cast<std::size_t>(jobs) : 0);
+  std::vector<Model> first_models(with_average ? static_cast<std::size_t>(B * S) : 0);
+  auto keep = [&](int g, int split, const Model& model) {
+    if (!with_average) return;
+    weights[static_cast<std::size_t>(g * S + split)] = model.w;
+    if (g % static_cast<int>(Cs.size()) == 0)
+      first_models[static_cast<std::size_t>(g / static_cast<int>(Cs.size()) * S + split)] = model;
+  };
   if (params.warm_path && params.trainer == "bcfw") {
     // One job per (bins, split): the C grid in ascending order, each C warm-started from the
     // previous one's dual point.
@@ -390,7 +401,6 @@ Selection select_hyperparameters(const SegmentDataset& dataset, const std::vecto
     std::stable_sort(ascending.begin(), ascending.end(), [&](int a, int b) {
       return Cs[static_cast<std::size_t>(a)] < Cs[static_cast<std::size_t>(b)];
     });
-    const int B = static_cast<int>(bins.size());
     const int path_jobs = B * S;
     run_jobs(path_jobs, std::max(1, std::min(params.train.threads, path_jobs)), [&](int job) {
       const int b = job / S;
@@ -408,6 +418,7 @@ Selection select_hyperparameters(const SegmentDataset& dataset, const std::vecto
                                      nullptr, first ? nullptr : &state, &next);
         counts[static_cast<std::size_t>(g * S + job % S)] =
             count_correct(model, dataset, split.test, q, method);
+        keep(g, job % S, model);
         state = std::move(next);
         first = false;
       }
@@ -420,9 +431,25 @@ Selection select_hyperparameters(const SegmentDataset& dataset, const std::vecto
       if (c.node_bins > 0) p.node_bins = {c.node_bins};
       const Model model = train_on(dataset, split.train, p, c.C);
       counts[static_cast<std::size_t>(job)] = count_correct(model, dataset, split.test, p, method);
+      keep(job / S, job % S, model);
+    });
+  if (with_average)
+    // Per (bins, split): the mean of the grid's weights, scored on the same inner test scenes.
+    run_jobs(B * S, threads, [&](int job) {
+      const int b = job / S, split = job % S;
+      Model model = first_models[static_cast<std::size_t>(job)];
+      model.w.setZero();
+      for (std::size_t c = 0; c < Cs.size(); ++c)
+        model.w += weights[static_cast<std::size_t>(
+            (b * static_cast<int>(Cs.size()) + static_cast<int>(c)) * S + split)];
+      model.w /= static_cast<double>(Cs.size());
+      ExperimentParams p = inner;
+      if (bins[static_cast<std::size_t>(b)] > 0) p.node_bins = {bins[static_cast<std::size_t>(b)]};
+      counts[static_cast<std::size_t>((G + b) * S + split)] =
+          count_correct(model, dataset, splits[static_cast<std::size_t>(split)].test, p, method);
     });
   double best = -1.0;
-  for (int g = 0; g < G; ++g) {
+  for (int g = 0; g < G + A; ++g) {
     double mean = 0.0;
     long correct = 0, total = 0;
     for (int f = 0; f < S; ++f) {
@@ -431,7 +458,11 @@ Selection select_hyperparameters(const SegmentDataset& dataset, const std::vecto
       correct += n.correct;
       total += n.total;
     }
-    Selection::Candidate c = candidate(g);
+    Selection::Candidate c = g < G ? candidate(g) : Selection::Candidate{};
+    if (g >= G) {
+      c.C = 0.0;  // the average of the grid's models
+      c.node_bins = bins[static_cast<std::size_t>(g - G)];
+    }
     c.accuracy = params.selection_score == "pooled"
                      ? (total ? static_cast<double>(correct) / total : 0.0)
                      : mean / S;
@@ -455,6 +486,7 @@ double select_C(const SegmentDataset& dataset, const std::vector<int>& train,
   ExperimentParams p = params;
   p.C = 0.0;
   p.node_bins_grid.clear();
+  p.average_candidate = false;
   const Selection sel = select_hyperparameters(dataset, train, p);
   if (scores)
     for (const auto& c : sel.candidates) scores->emplace_back(c.C, c.accuracy);
@@ -506,44 +538,46 @@ ExperimentReport run_experiment(const SegmentDataset& dataset, const ExperimentP
         for (int l : dataset.scenes[static_cast<std::size_t>(s)].labels)
           if (l >= 0) ++count[static_cast<std::size_t>(l)];
       majority = static_cast<int>(std::max_element(count.begin(), count.end()) - count.begin());
-    } else if (params.final_model == "average" && params.C <= 0.0) {
-      // The ensemble of the grid's models on all training scenes (no inner CV): the same
-      // layout and binning for every C, so the mean of the weights is one linear model.
-      ExperimentParams chosen = params;
-      chosen.node_bins_grid.clear();
-      if (!params.node_bins_grid.empty()) chosen.node_bins = {params.node_bins_grid[0]};
-      fr.node_bins = chosen.node_bins;
-      const auto fit_start = std::chrono::steady_clock::now();
-      Eigen::VectorXd sum;
-      fr.converged = true;
-      for (double C : params.C_grid) {
-        TrainResult rec;
-        model = train_on(dataset, fold.train, chosen, C, &rec);
-        sum = sum.size() ? Eigen::VectorXd(sum + model.w) : model.w;
-        fr.iterations += static_cast<int>(rec.history.size());
-        fr.converged = fr.converged && rec.converged;
-      }
-      model.w = sum / static_cast<double>(params.C_grid.size());
-      fr.fit_seconds =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - fit_start).count();
     } else {
-      const Selection sel = select_hyperparameters(dataset, fold.train, params);
-      fr.C = sel.C;
-      for (const auto& c : sel.candidates) {
-        fr.c_scores.emplace_back(c.C, c.accuracy);
-        fr.c_scores_bins.push_back(c.node_bins);
+      // final_model "average": the grid's models averaged without inner CV; otherwise the inner
+      // CV chooses C (0: the average of the grid's models, when params.average_candidate).
+      const bool forced_average = params.final_model == "average" && params.C <= 0.0;
+      Selection sel;
+      if (!forced_average) {
+        sel = select_hyperparameters(dataset, fold.train, params);
+        for (const auto& c : sel.candidates) {
+          fr.c_scores.emplace_back(c.C, c.accuracy);
+          fr.c_scores_bins.push_back(c.node_bins);
+        }
+      } else if (!params.node_bins_grid.empty()) {
+        sel.node_bins = {params.node_bins_grid[0]};
       }
+      fr.C = sel.C;
       ExperimentParams chosen = params;
       chosen.node_bins_grid.clear();
       if (!sel.node_bins.empty()) chosen.node_bins = sel.node_bins;
       fr.node_bins = chosen.node_bins;
-      TrainResult rec;
       const auto fit_start = std::chrono::steady_clock::now();
-      model = train_on(dataset, fold.train, chosen, fr.C, &rec);
+      if (forced_average || sel.C == 0.0) {
+        // The same layout and binning for every C, so the mean of the weights is one model.
+        Eigen::VectorXd sum;
+        fr.converged = true;
+        for (double C : params.C_grid) {
+          TrainResult rec;
+          model = train_on(dataset, fold.train, chosen, C, &rec);
+          sum = sum.size() ? Eigen::VectorXd(sum + model.w) : model.w;
+          fr.iterations += static_cast<int>(rec.history.size());
+          fr.converged = fr.converged && rec.converged;
+        }
+        model.w = sum / static_cast<double>(params.C_grid.size());
+      } else {
+        TrainResult rec;
+        model = train_on(dataset, fold.train, chosen, fr.C, &rec);
+        fr.iterations = static_cast<int>(rec.history.size());
+        fr.converged = rec.converged;
+      }
       fr.fit_seconds =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - fit_start).count();
-      fr.iterations = static_cast<int>(rec.history.size());
-      fr.converged = rec.converged;
     }
     fr.train_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

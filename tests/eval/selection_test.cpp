@@ -217,5 +217,57 @@ TEST(Selection, AveragedFinalModelSkipsTheInnerCvAndEqualsOneCWithAOneValueGrid)
   EXPECT_THROW(run_experiment(ds, p), InvalidArgument);
 }
 
+TEST(Selection, AverageCandidateIsScoredOnTheSameSplitsFromTheTrainingScenesOnly) {
+  const auto ds = noisy(8);
+  ExperimentParams p = repeated_params();
+  p.inner_repeats = 1;
+  p.selection_score = "mean";
+  p.C_grid = {0.1, 10.0};
+  p.average_candidate = true;
+  const auto folds = make_folds(ds, 4);
+  const Fold& fold = folds[1];
+  const Selection sel = select_hyperparameters(ds, fold.train, p);
+  ASSERT_EQ(sel.candidates.size(), 3u);
+  EXPECT_EQ(sel.candidates[2].C, 0.0);
+  // Recompute the average candidate's score by hand: per inner split, the two models' weights
+  // averaged, accuracy of the exact one-label MAP on the split's test scenes, mean over splits.
+  double mean = 0.0;
+  const auto splits = inner_splits(fold.train, 3, 1);
+  for (const Fold& split : splits) {
+    Model a = train_on(ds, split.train, p, 0.1);
+    const Model b = train_on(ds, split.train, p, 10.0);
+    a.w = (a.w + b.w) / 2.0;
+    long correct = 0, total = 0;
+    for (int s : split.test) {
+      const SegmentScene scene = drop_unlabelled(ds.scenes[static_cast<std::size_t>(s)]);
+      const auto labels = predict_labels(a, scene, "exact", 10.0);
+      for (std::size_t i = 0; i < labels.size(); ++i) {
+        correct += labels[i] == scene.labels[i];
+        ++total;
+      }
+    }
+    mean += static_cast<double>(correct) / total / 3.0;
+  }
+  EXPECT_NEAR(sel.candidates[2].accuracy, mean, 1e-12);
+  // The test scenes do not enter.
+  SegmentDataset changed = ds;
+  for (int s : fold.test)
+    for (int& l : changed.scenes[static_cast<std::size_t>(s)].labels) l = (l + 1) % 3;
+  const Selection again = select_hyperparameters(changed, fold.train, p);
+  for (std::size_t c = 0; c < 3; ++c)
+    EXPECT_EQ(sel.candidates[c].accuracy, again.candidates[c].accuracy);
+  EXPECT_EQ(sel.C, again.C);
+  // A run whose fold picks the average reports C 0 and trains both grid models.
+  p.max_folds = 2;
+  p.fold_threads = 1;
+  const ExperimentReport r = run_experiment(ds, p);
+  for (const auto& f : r.folds) {
+    ASSERT_EQ(f.c_scores.size(), 3u);
+    if (f.C == 0.0) {
+      EXPECT_GT(f.iterations, p.passes / 2);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace scenelab

@@ -43,6 +43,10 @@ struct ExperimentParams {
   /// weights averaged; the scores are linear in w, so this is one linear model whose energy
   /// is the mean of the candidates' energies).
   std::string final_model = "selected";
+  /// The inner CV also scores, per split, the average of the grid's models (their weights'
+  /// mean: no extra training); when it wins, Selection::C and FoldReport::C are 0 and the
+  /// fold's final model is the average of the grid's models trained on all training scenes.
+  bool average_candidate = false;
   /// Folds trained and tested concurrently (each then selects C on one thread); 1: serial.
   /// MIP test inference always runs the folds serially (GLPK is not re-entrant).
   int fold_threads = 2;
@@ -144,7 +148,7 @@ struct Selection {
   double C = 0.0;
   std::vector<int> node_bins;  ///< empty: params.node_bins
   struct Candidate {
-    double C = 0.0;
+    double C = 0.0;     ///< 0: the average of the grid's models (average_candidate)
     int node_bins = 0;  ///< 0: params.node_bins
     double accuracy = 0.0;
   };
