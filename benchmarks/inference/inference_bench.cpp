@@ -131,16 +131,21 @@ void report_qpbo(benchmark::State& state, const Labeling& r, const Energy& e,
       static_cast<double>(solver.last_fixed()) / std::max<std::size_t>(1, r.persistent.size());
 }
 
-// Args: max-flow algorithm, scene, weights.
-void BM_HomeQpbo(benchmark::State& state) {
-  const Energy& e = home_energies(static_cast<int>(state.range(2)))[state.range(1)];
-  QpboSolver solver({static_cast<MaxFlowAlgorithm>(state.range(0))});
+// The timed loop of the QPBO benchmarks, then their counters.
+void time_qpbo(benchmark::State& state, const Energy& e, MaxFlowAlgorithm algorithm) {
+  QpboSolver solver({algorithm});
   Labeling r = solver.solve(e);  // warm-up: the buffers are sized once, then reused
   for (auto _ : state) {
     r = solver.solve(e);
     benchmark::DoNotOptimize(r.label.data());
   }
   report_qpbo(state, r, e, solver);
+}
+
+// Args: max-flow algorithm, scene, weights.
+void BM_HomeQpbo(benchmark::State& state) {
+  const Energy& e = home_energies(static_cast<int>(state.range(2)))[state.range(1)];
+  time_qpbo(state, e, static_cast<MaxFlowAlgorithm>(state.range(0)));
 }
 
 // The baseline of the dominance pre-fixing, in the same binary: push-relabel on the plain graph
@@ -297,13 +302,7 @@ void BM_HomeMipVsExactSummary(benchmark::State& state) {
 // Args: max-flow algorithm, N, weights.
 void BM_SyntheticQpbo(benchmark::State& state) {
   const Energy& e = synthetic(static_cast<int>(state.range(1)), static_cast<int>(state.range(2)));
-  QpboSolver solver({static_cast<MaxFlowAlgorithm>(state.range(0))});
-  Labeling r = solver.solve(e);  // warm-up: the buffers are sized once, then reused
-  for (auto _ : state) {
-    r = solver.solve(e);
-    benchmark::DoNotOptimize(r.label.data());
-  }
-  report_qpbo(state, r, e, solver);
+  time_qpbo(state, e, static_cast<MaxFlowAlgorithm>(state.range(0)));
 }
 
 // Args: N, weights.
