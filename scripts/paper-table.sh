@@ -12,9 +12,11 @@ data=../shared/data/cornell
 # Context models: block-coordinate Frank-Wolfe with cached corners, edge terms unscaled (the
 # paper's Psi), the paper's associative/non-associative split of the edge features (first 36 raw
 # features = 360 binned columns, docs/learning.md "Edge columns"), C by 3-fold CV inside each
-# training fold (2 threads), one label per node by the exact solver at test time.
-# Every row chooses C by 3-fold CV inside each training fold.
-edge_args=${EDGE_ARGS:-"--trainer bcfw --passes 100 --edge-scale 1 --assoc-edge-columns 360 --C-grid 3 30 --inference exact --mip-time-limit 10"}
+# training fold (2 threads), one label per node by the exact solver at test time. Since session 4
+# the context rows' inner CV tries C in {3, 10, 30, 100} (pooled inner accuracy), each inner
+# split's C path warm-started from the previous C with 50 passes (docs/learning.md, "Model
+# selection"). Every row chooses C by 3-fold CV inside each training fold.
+edge_args=${EDGE_ARGS:-"--trainer bcfw --passes 100 --edge-scale 1 --assoc-edge-columns 360 --C-grid 3 10 30 100 --warm-path --path-passes 50 --selection-score pooled --inference exact --mip-time-limit 10"}
 node_args=${NODE_ARGS:-"--C-grid 3 30 --epsilon 0.01 --max-iterations 300 --inference mip"}
 
 run() {  # name, args...
