@@ -9,6 +9,7 @@
 
 #include "command.hpp"
 #include "scenelab/core/error.hpp"
+#include "scenelab/eval/boosted_node_model.hpp"
 #include "scenelab/eval/experiment.hpp"
 #include "scenelab/io/cornell.hpp"
 #include "scenelab/model/model_file.hpp"
@@ -45,6 +46,12 @@ struct CommonOptions {
   double oracle_time_limit = 2.0;
   long long oracle_max_nodes = 0;
   int cache_passes = 5;
+  std::string node_model = "mrf";
+  bool stack_gbt = false;
+  std::vector<int> gbt_depth_grid;
+  std::vector<int> gbt_rounds_grid;
+  double gbt_learning_rate = 0.1;
+  int gbt_inner_folds = 4;
 };
 
 void add_common(CLI::App* cmd, CommonOptions& o) {
@@ -97,6 +104,20 @@ void add_common(CLI::App* cmd, CommonOptions& o) {
   cmd->add_option("--node-C", o.node_C, "C of that node-only model (default: inner CV)");
   cmd->add_flag("--one-label-node-only", o.one_label_node_only,
                 "node_only training oracle with one label per node (multi-class SVM)");
+  cmd->add_option("--node-model", o.node_model,
+                  "node_only model: mrf (the structural SVM, default) or gbt (gradient-boosted\n"
+                  "trees on the raw node features; evaluate only)");
+  cmd->add_flag("--stack-gbt", o.stack_gbt,
+                "append the boosted trees' out-of-fold class log-probabilities to the MRF's\n"
+                "raw node features (binned per fold; evaluate only)");
+  cmd->add_option("--gbt-depth-grid", o.gbt_depth_grid,
+                  "boosted trees: depths tried by the inner cross-validation (default 2 4)");
+  cmd->add_option(
+      "--gbt-rounds-grid", o.gbt_rounds_grid,
+      "boosted trees: rounds tried by the inner cross-validation (default 100 200 400)");
+  cmd->add_option("--gbt-learning-rate", o.gbt_learning_rate, "boosted trees: shrinkage (0.1)");
+  cmd->add_option("--gbt-inner-folds", o.gbt_inner_folds,
+                  "boosted trees: inner folds of the training scenes (4)");
 }
 
 ExperimentParams to_params(const CommonOptions& o) {
@@ -146,6 +167,13 @@ ExperimentParams to_params(const CommonOptions& o) {
   p.node_bins_grid = o.node_bins_grid;
   p.node_bins = o.node_bins;
   p.label_space = o.attributes ? LabelSpace::attributes : LabelSpace::classes;
+  p.node_model = o.node_model;
+  p.stack_boosted = o.stack_gbt;
+  if (!o.gbt_depth_grid.empty()) p.boosted.depth_grid = o.gbt_depth_grid;
+  if (!o.gbt_rounds_grid.empty()) p.boosted.rounds_grid = o.gbt_rounds_grid;
+  p.boosted.trees.learning_rate = o.gbt_learning_rate;
+  p.boosted.inner_folds = o.gbt_inner_folds;
+  check_boosted_options(p);
   (void)cornell_feature_subset(p.features);
   if (p.variant != "max_class") (void)parse_variant(p.variant);
   return p;
@@ -175,6 +203,8 @@ void run_evaluate(const CommonOptions& o, int folds, int max_folds, const std::s
   nlohmann::json out = metrics_json(r.metrics);
   out["dataset"] = o.dataset;
   out["variant"] = p.variant;
+  out["node_model"] = p.node_model;
+  out["stack_gbt"] = p.stack_boosted;
   out["features"] = p.features;
   out["label_space"] = attr ? "attributes" : "classes";
   out["folds"] = static_cast<int>(r.folds.size());
@@ -226,6 +256,12 @@ void run_evaluate(const CommonOptions& o, int folds, int max_folds, const std::s
                          {"macro_precision", f.metrics.macro_precision},
                          {"macro_recall", f.metrics.macro_recall},
                          {"qpbo_micro_precision", f.metrics_qpbo.micro_precision}});
+    if (f.boosted_depth > 0) {
+      nlohmann::json bs = nlohmann::json::array();
+      for (const auto& c : f.boosted_scores) bs.push_back({c[0], c[1], c[2]});
+      fold_list.back()["boosted"] = {
+          {"depth", f.boosted_depth}, {"rounds", f.boosted_rounds}, {"inner_cv", bs}};
+    }
   }
   out["fold_details"] = fold_list;
   if (json) {
@@ -261,35 +297,34 @@ const Registration kEvaluate{
       cmd->callback([=] { run_evaluate(*o, *folds, *max_folds, *inference, *mip_limit, *json); });
     }};
 
-const Registration kTrain{"train", [](CLI::App& app) {
-                            auto* cmd = app.add_subcommand(
-                                "train", "train a model on every scene of a Cornell dataset");
-                            auto o = std::make_shared<CommonOptions>();
-                            auto out = std::make_shared<std::string>();
-                            add_common(cmd, *o);
-                            cmd->add_option("--out", *out, "model file to write")->required();
-                            cmd->callback([=] {
-                              ExperimentParams p = to_params(*o);
-                              if (p.variant == "max_class")
-                                throw InvalidArgument("max_class is not a trainable model");
-                              const SegmentDataset dataset = read_cornell(o->dataset);
-                              std::vector<int> all(dataset.scenes.size());
-                              for (std::size_t s = 0; s < all.size(); ++s)
-                                all[s] = static_cast<int>(s);
-                              const Selection sel = select_hyperparameters(dataset, all, p);
-                              const double C = sel.C;
-                              p.node_bins_grid.clear();
-                              if (!sel.node_bins.empty()) p.node_bins = sel.node_bins;
-                              TrainResult rec;
-                              const Model model = train_on(dataset, all, p, C, &rec);
-                              save_model(model, *out);
-                              std::cerr << "trained " << p.variant << " at C " << C;
-                              if (!sel.node_bins.empty())
-                                std::cerr << " with " << sel.node_bins[0] << " node bins";
-                              std::cerr << " in " << rec.history.size() << " iterations, "
-                                        << rec.seconds << " s; wrote " << *out << "\n";
-                            });
-                          }};
+const Registration kTrain{
+    "train", [](CLI::App& app) {
+      auto* cmd = app.add_subcommand("train", "train a model on every scene of a Cornell dataset");
+      auto o = std::make_shared<CommonOptions>();
+      auto out = std::make_shared<std::string>();
+      add_common(cmd, *o);
+      cmd->add_option("--out", *out, "model file to write")->required();
+      cmd->callback([=] {
+        ExperimentParams p = to_params(*o);
+        if (p.variant == "max_class") throw InvalidArgument("max_class is not a trainable model");
+        if (p.node_model != "mrf" || p.stack_boosted)
+          throw InvalidArgument("--node-model gbt and --stack-gbt are evaluate options");
+        const SegmentDataset dataset = read_cornell(o->dataset);
+        std::vector<int> all(dataset.scenes.size());
+        for (std::size_t s = 0; s < all.size(); ++s) all[s] = static_cast<int>(s);
+        const Selection sel = select_hyperparameters(dataset, all, p);
+        const double C = sel.C;
+        p.node_bins_grid.clear();
+        if (!sel.node_bins.empty()) p.node_bins = sel.node_bins;
+        TrainResult rec;
+        const Model model = train_on(dataset, all, p, C, &rec);
+        save_model(model, *out);
+        std::cerr << "trained " << p.variant << " at C " << C;
+        if (!sel.node_bins.empty()) std::cerr << " with " << sel.node_bins[0] << " node bins";
+        std::cerr << " in " << rec.history.size() << " iterations, " << rec.seconds << " s; wrote "
+                  << *out << "\n";
+      });
+    }};
 
 }  // namespace
 }  // namespace scenelab::cli

@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "scenelab/core/error.hpp"
+#include "scenelab/eval/boosted_node_model.hpp"
 
 #include "scenelab/inference/mip.hpp"
 #include "scenelab/inference/qpbo.hpp"
@@ -403,15 +404,28 @@ ExperimentReport run_experiment(const SegmentDataset& dataset, const ExperimentP
   ExperimentParams fold_params = params;
   if (fold_threads > 1) fold_params.train.threads = 1;
   std::vector<FoldReport> reports(static_cast<std::size_t>(nfolds));
+  check_boosted_options(params);
+  const SegmentDataset& outer_dataset = dataset;
   const auto wall_start = std::chrono::steady_clock::now();
   auto run_fold = [&](int f) {
     const ExperimentParams& params = fold_params;
     const Fold& fold = folds[static_cast<std::size_t>(f)];
     FoldReport fr;
     fr.fold = f + 1;
+    if (params.node_model == "gbt") {  // boosted trees alone (eval/boosted_node_model.hpp)
+      fr = run_boosted_node_fold(outer_dataset, fold, params);
+      fr.fold = f + 1;
+      reports[static_cast<std::size_t>(f)] = std::move(fr);
+      return;
+    }
     std::vector<int> truth, pred, pred_qpbo;
     Eigen::MatrixXd mtruth(0, K), mpred(0, K);
     const auto start = std::chrono::steady_clock::now();
+    // Stacking: this fold's scenes with the boosted trees' class log-probabilities appended to
+    // their raw node features (out-of-fold on the training scenes); every step below uses it.
+    SegmentDataset stacked;
+    if (params.stack_boosted) stacked = stack_boosted_scores(outer_dataset, fold, params, &fr);
+    const SegmentDataset& dataset = params.stack_boosted ? stacked : outer_dataset;
     Model model;
     int majority = 0;
     if (max_class) {

@@ -4,15 +4,27 @@
 // QPBO-rounded). Also the max_class baseline and multi-label attribute experiments.
 #pragma once
 
+#include <array>
 #include <string>
 #include <vector>
 
 #include "scenelab/core/dataset.hpp"
 #include "scenelab/eval/metrics.hpp"
+#include "scenelab/learning/boosted_trees.hpp"
 #include "scenelab/learning/ssvm.hpp"
 #include "scenelab/model/model.hpp"
 
 namespace scenelab {
+
+/// The boosted-tree node model of eval/boosted_node_model.hpp: base parameters and the tiny grid
+/// the inner cross-validation chooses from (depth x rounds; rounds are staged predictions of one
+/// fit with the largest value).
+struct BoostedNodeParams {
+  BoostedTreesParams trees;  ///< rounds and max_depth are taken from the grids
+  std::vector<int> depth_grid = {2, 4};
+  std::vector<int> rounds_grid = {100, 200, 400};
+  int inner_folds = 4;  ///< contiguous groups of training scenes (selection and out-of-fold scores)
+};
 
 struct ExperimentParams {
   std::string variant = "parsimon";  ///< node_only, assoc, nonassoc, parsimon or max_class
@@ -63,6 +75,14 @@ struct ExperimentParams {
   int cache_size = 8;              ///< bcfw: cached corners per example (BcfwParams::cache_size)
   int cache_passes = 5;            ///< bcfw: cached-corner passes after each oracle pass
   TrainParams train;
+  /// "mrf": the structural-SVM model of `variant`; "gbt": node_only by boosted trees on the raw
+  /// node features (eval/boosted_node_model.hpp), depth and rounds by inner CV.
+  std::string node_model = "mrf";
+  /// Stacking: the MRF's raw node features are extended with the boosted trees' K class
+  /// log-probabilities (out-of-fold on the training scenes, from the model of all training
+  /// scenes on the test scenes), then binned per fold like the other raw features.
+  bool stack_boosted = false;
+  BoostedNodeParams boosted;
 };
 
 struct FoldReport {
@@ -80,6 +100,10 @@ struct FoldReport {
   std::vector<double> inference_ms;
   int optimal = 0;  ///< test scenes solved to proven optimality
   int scenes = 0;
+  /// Boosted trees (node_model gbt or stack_boosted): the chosen depth and rounds, and the
+  /// inner-CV accuracy of every candidate as (depth, rounds, accuracy).
+  int boosted_depth = 0, boosted_rounds = 0;
+  std::vector<std::array<double, 3>> boosted_scores;
 };
 
 struct ExperimentReport {
