@@ -45,6 +45,16 @@ for kind in home office; do
   # shellcheck disable=SC2086
   run "$kind-node_only-all-bins" "$data/$kind" --variant node_only --features all --folds 4 $node_args --node-bins-grid 10 20
 done
+# Beyond the paper (session 4, s4-gbt): gradient-boosted trees on the raw node features (depth and
+# rounds by inner CV on the training scenes), alone and stacked into parsimon (docs/learning.md,
+# "Boosted-tree node model").
+gbt_args=${GBT_ARGS:-"--node-model gbt"}
+for kind in home office; do
+  # shellcheck disable=SC2086
+  run "$kind-node_only-gbt" "$data/$kind" --variant node_only --features all --folds 4 $gbt_args
+done
+# shellcheck disable=SC2086
+run home-parsimon-stack-gbt "$data/home" --variant parsimon --folds 4 $edge_args --stack-gbt
 run office-max_class "$data/office" --variant max_class --folds 4
 for f in all image shape; do
   # shellcheck disable=SC2086
@@ -99,6 +109,20 @@ if o or h:
                                 for f in j["fold_details"]) if j else "-"
     lines.append("| image+shape | node_only, 10 or 20 bins by inner CV (ours, beyond the paper) | %s | %.0f | bins per fold: office %s, home %s |" % (
         " | ".join(ours), h.get("wall_seconds", 0) if h else 0, chosen(o), chosen(h)))
+o, h = load("office-node_only-gbt"), load("home-node_only-gbt")
+if o or h:
+    ours = [fmt(o, k) for k in ("micro_precision", "macro_precision", "macro_recall")] + \
+           [fmt(h, k) for k in ("micro_precision", "macro_precision", "macro_recall")]
+    chosen = lambda j: "/".join("%d x %d" % (f["boosted"]["depth"], f["boosted"]["rounds"])
+                                for f in j["fold_details"]) if j else "-"
+    lines.append("| image+shape | node_only, boosted trees `--node-model gbt` (ours, beyond the paper) | %s | %.0f | depth x rounds per fold: office %s, home %s |" % (
+        " | ".join(ours), h.get("wall_seconds", 0) if h else 0, chosen(o), chosen(h)))
+h = load("home-parsimon-stack-gbt")
+if h:
+    lines.append("| image+shape+context | parsimon + stacked boosted-tree scores `--stack-gbt` (ours, beyond the paper) | - | - | - | %s | %s | %s | %.0f | %s, median %.1f ms, max %.1f ms, QPBO-rounded micro %.2f |" % (
+        fmt(h, "micro_precision"), fmt(h, "macro_precision"), fmt(h, "macro_recall"),
+        h.get("wall_seconds", 0), h["inference"]["method"], h["inference"]["median_ms"],
+        h["inference"]["max_ms"], h["qpbo_rounded"]["micro_precision"]))
 section = ["## Learning: the paper's table on the real Cornell data", "",
            "Regenerate: `bash scripts/paper-table.sh` (JSON per row in build/paper-table/). 4 folds:",
            "home = the published folds, office = 4 contiguous groups of 6 scenes. Percent, averaged",

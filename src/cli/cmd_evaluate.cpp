@@ -48,6 +48,8 @@ struct CommonOptions {
   int cache_passes = 5;
   std::string node_model = "mrf";
   bool stack_gbt = false;
+  bool stack_gbt_real = false;
+  bool stack_gbt_only = false;
   std::vector<int> gbt_depth_grid;
   std::vector<int> gbt_rounds_grid;
   double gbt_learning_rate = 0.1;
@@ -110,6 +112,10 @@ void add_common(CLI::App* cmd, CommonOptions& o) {
   cmd->add_flag("--stack-gbt", o.stack_gbt,
                 "append the boosted trees' out-of-fold class log-probabilities to the MRF's\n"
                 "raw node features (binned per fold; evaluate only)");
+  cmd->add_flag("--stack-gbt-real", o.stack_gbt_real,
+                "with --stack-gbt: the log-probabilities enter the MRF as real values, unbinned");
+  cmd->add_flag("--stack-gbt-only", o.stack_gbt_only,
+                "with --stack-gbt: the MRF's node inputs are the stacked scores only");
   cmd->add_option("--gbt-depth-grid", o.gbt_depth_grid,
                   "boosted trees: depths tried by the inner cross-validation (default 2 4)");
   cmd->add_option(
@@ -169,6 +175,8 @@ ExperimentParams to_params(const CommonOptions& o) {
   p.label_space = o.attributes ? LabelSpace::attributes : LabelSpace::classes;
   p.node_model = o.node_model;
   p.stack_boosted = o.stack_gbt;
+  p.stack_boosted_real = o.stack_gbt_real;
+  p.stack_boosted_only = o.stack_gbt_only;
   if (!o.gbt_depth_grid.empty()) p.boosted.depth_grid = o.gbt_depth_grid;
   if (!o.gbt_rounds_grid.empty()) p.boosted.rounds_grid = o.gbt_rounds_grid;
   p.boosted.trees.learning_rate = o.gbt_learning_rate;
@@ -205,6 +213,8 @@ void run_evaluate(const CommonOptions& o, int folds, int max_folds, const std::s
   out["variant"] = p.variant;
   out["node_model"] = p.node_model;
   out["stack_gbt"] = p.stack_boosted;
+  out["stack_gbt_real"] = p.stack_boosted_real;
+  out["stack_gbt_only"] = p.stack_boosted_only;
   out["features"] = p.features;
   out["label_space"] = attr ? "attributes" : "classes";
   out["folds"] = static_cast<int>(r.folds.size());

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <exception>
 #include <string>
@@ -110,6 +111,8 @@ NodeRows node_rows(const SegmentDataset& dataset, const std::vector<int>& scenes
 void check_boosted_options(const ExperimentParams& params) {
   if (params.node_model != "mrf" && params.node_model != "gbt")
     throw InvalidArgument("node model must be mrf or gbt, got '" + params.node_model + "'");
+  if ((params.stack_boosted_real || params.stack_boosted_only) && !params.stack_boosted)
+    throw InvalidArgument("stack_boosted_real and stack_boosted_only need stack_boosted");
   const bool used = params.node_model == "gbt" || params.stack_boosted;
   if (!used) return;
   if (params.label_space != LabelSpace::classes)
@@ -234,7 +237,9 @@ void record(const BoostedSelection& sel, FoldReport* report) {
 // Appends the K columns `scores` (one row per node) to the matrix holding the scene's raw
 // node values.
 void append_scores(const SegmentDataset& dataset, SegmentScene& scene,
-                   const Eigen::MatrixXd& scores) {
+                   const Eigen::MatrixXd& log_proba, bool clamp) {
+  const Eigen::MatrixXd scores =
+      clamp ? Eigen::MatrixXd(log_proba.array().max(std::log(1e-6))) : log_proba;
   if (scene.raw_node_features.cols() == 0 && dataset.node_binned)
     throw InvalidArgument("no raw node features to extend", scene.name);
   Eigen::MatrixXd& raw =
@@ -259,11 +264,11 @@ SegmentDataset stack_boosted_scores(const SegmentDataset& dataset, const Fold& f
   SegmentDataset out = dataset;
   for (std::size_t t = 0; t < fold.train.size(); ++t)
     append_scores(dataset, out.scenes[static_cast<std::size_t>(fold.train[t])],
-                  sel.out_of_fold_log_proba[t]);
+                  sel.out_of_fold_log_proba[t], params.stack_boosted_real);
   for (int s : fold.test) {
     const NodeRows rows = node_rows(dataset, {s}, params, false);
-    append_scores(dataset, out.scenes[static_cast<std::size_t>(s)],
-                  model.predict_log_proba(rows.x));
+    append_scores(dataset, out.scenes[static_cast<std::size_t>(s)], model.predict_log_proba(rows.x),
+                  params.stack_boosted_real);
   }
   // Scenes in neither part get the prior scores (zero rounds) so every scene has the same
   // columns; no fold of the experiments leaves a scene out.
@@ -273,7 +278,8 @@ SegmentDataset stack_boosted_scores(const SegmentDataset& dataset, const Fold& f
   for (std::size_t s = 0; s < dataset.scenes.size(); ++s)
     if (!done[s]) {
       const NodeRows rows = node_rows(dataset, {static_cast<int>(s)}, params, false);
-      append_scores(dataset, out.scenes[s], model.predict_log_proba(rows.x, 0));
+      append_scores(dataset, out.scenes[s], model.predict_log_proba(rows.x, 0),
+                    params.stack_boosted_real);
     }
   const int K = dataset.label_set.size();
   for (int k = 0; k < K; ++k)

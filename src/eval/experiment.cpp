@@ -98,6 +98,19 @@ Model make_fold_model(const SegmentDataset& dataset, const std::vector<int>& tra
                             dataset.source);
   if (fs.node_features.empty())
     for (int f = 0; f < fs.num_raw_node_features; ++f) fs.node_features.push_back(f);
+  if (params.stack_boosted && (params.stack_boosted_real || params.stack_boosted_only)) {
+    // The last K raw columns are the stacked log-probabilities: real-valued inputs (not binned),
+    // and with stack_boosted_only the only binned ones.
+    const int K = dataset.label_set.size();
+    const int first_score = std::max(0, fs.num_raw_node_features - K);
+    fs.node_features.resize(static_cast<std::size_t>(first_score));
+    if (params.stack_boosted_only) {
+      fs.node_features.clear();
+      for (int k = 0; k < K; ++k) fs.node_features.push_back(first_score + k);
+    }
+    if (params.stack_boosted_real)
+      for (int k = 0; k < K; ++k) fs.node_real_features.push_back(first_score + k);
+  }
   fs.bins_per_feature = dataset.bins_per_feature;
   fs.node_given_binned = dataset.node_binned && !(params.rebin_nodes && have_raw);
   std::vector<SegmentScene> kept;

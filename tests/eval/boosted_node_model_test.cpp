@@ -3,9 +3,12 @@
 // fold, the test scenes by the model of all training scenes, and the options are checked.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "scenelab/core/error.hpp"
 #include "scenelab/eval/boosted_node_model.hpp"
 #include "scenelab/eval/experiment.hpp"
+#include "scenelab/model/model_file.hpp"
 #include "support/synthetic_scenes.hpp"
 
 namespace scenelab {
@@ -99,6 +102,49 @@ TEST(BoostedStacking, TrainingScenesAreScoredOutOfFold) {
       others_changed |= sa.scenes[static_cast<std::size_t>(s)].raw_node_features !=
                         sb.scenes[static_cast<std::size_t>(s)].raw_node_features;
   EXPECT_TRUE(others_changed);
+}
+
+TEST(BoostedStacking, RealValuedScoresAreUnbinnedInputsAndDoNotLeak) {
+  const SegmentDataset ds = stacking_dataset();
+  ExperimentParams p = stacking_params();
+  p.stack_boosted_real = true;
+  const Fold fold = make_folds(ds, 4)[2];
+  SegmentDataset changed = ds;
+  for (int s : fold.test) {
+    changed.scenes[static_cast<std::size_t>(s)].raw_node_features.array() *= -2.0;
+    for (int& l : changed.scenes[static_cast<std::size_t>(s)].labels) l = (l + 2) % 3;
+  }
+  const SegmentDataset sa = stack_boosted_scores(ds, fold, p);
+  const SegmentDataset sb = stack_boosted_scores(changed, fold, p);
+  const int raw = static_cast<int>(ds.scenes[0].raw_node_features.cols());
+  const Model m = make_fold_model(sa, fold.train, p);
+  EXPECT_EQ(m.features.node_binning.num_raw_features(), raw);  // only the raw features binned
+  EXPECT_EQ(m.features.node_real_features, (std::vector<int>{raw, raw + 1, raw + 2}));
+  EXPECT_EQ(m.num_node_inputs(), raw * m.features.node_binning.bins_per_feature + 3 + 1);
+  // The log-probabilities (clamped at log 1e-6) are the inputs before the bias, as they are.
+  const SegmentScene& scene = sa.scenes[static_cast<std::size_t>(fold.test[0])];
+  const PreparedScene prepared = prepare_scene(m, scene);
+  const Eigen::MatrixXd got = prepared.x.middleCols(prepared.x.cols() - 4, 3);
+  EXPECT_EQ(got, scene.raw_node_features.rightCols(3));
+  EXPECT_GE(got.minCoeff(), std::log(1e-6));
+  EXPECT_LE(got.maxCoeff(), 0.0);
+  const Model ta = train_on(sa, fold.train, p, 1.0), tb = train_on(sb, fold.train, p, 1.0);
+  EXPECT_EQ((ta.w - tb.w).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_GT(ta.w.cwiseAbs().maxCoeff(), 0.0);
+  // Scores only: the K score columns are the only binned (and real-valued) node inputs.
+  ExperimentParams only = p;
+  only.stack_boosted_only = true;
+  const Model mo = make_fold_model(sa, fold.train, only);
+  EXPECT_EQ(mo.features.node_features, (std::vector<int>{raw, raw + 1, raw + 2}));
+  EXPECT_EQ(mo.features.node_binning.num_raw_features(), 3);
+  EXPECT_EQ(mo.num_node_inputs(), 3 * mo.features.node_binning.bins_per_feature + 3 + 1);
+  const Model oa = train_on(sa, fold.train, only, 1.0), ob = train_on(sb, fold.train, only, 1.0);
+  EXPECT_EQ((oa.w - ob.w).cwiseAbs().maxCoeff(), 0.0);
+  // Such a model is evaluate-only: a model file cannot hold its inputs.
+  EXPECT_THROW(model_to_text(ta), ModelError);
+  ExperimentParams bad = p;
+  bad.stack_boosted = false;
+  EXPECT_THROW(check_boosted_options(bad), InvalidArgument);
 }
 
 TEST(BoostedNodeModel, NodeOnlyExperimentAndStackedContextModel) {

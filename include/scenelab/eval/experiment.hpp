@@ -82,6 +82,12 @@ struct ExperimentParams {
   /// log-probabilities (out-of-fold on the training scenes, from the model of all training
   /// scenes on the test scenes), then binned per fold like the other raw features.
   bool stack_boosted = false;
+  /// With stack_boosted: the K log-probabilities (clamped at log 1e-6) enter the MRF as
+  /// real-valued node inputs (FeatureSpec::node_real_features) instead of being binned.
+  bool stack_boosted_real = false;
+  /// With stack_boosted: the MRF's node inputs are the K stacked scores only (binned, and also
+  /// real-valued with stack_boosted_real); the raw node features enter only through the trees.
+  bool stack_boosted_only = false;
   BoostedNodeParams boosted;
 };
 

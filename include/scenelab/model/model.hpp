@@ -54,6 +54,10 @@ struct FeatureSpec {
   Binning node_binning;       ///< fitted on training scenes when !node_given_binned
   int bins_per_feature = 10;  ///< of the given binned node columns
   int num_raw_node_features = 52;
+  /// Raw columns (indices into the raw node values) that enter unbinned, as real values, after
+  /// the binned node columns (e.g. stacked class log-probabilities); empty by default. Models
+  /// with such inputs are not saved to model files (ModelError).
+  std::vector<int> node_real_features;
   int num_edge_columns = 0;        ///< binned edge columns of the scenes
   int num_assoc_edge_columns = 0;  ///< leading edge columns that are (object-)associative
 };

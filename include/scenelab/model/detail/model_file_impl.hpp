@@ -61,6 +61,8 @@ inline std::string model_to_text(const Model& model) {
     out << "\n";
   }
   const FeatureSpec& fs = model.features;
+  if (!fs.node_real_features.empty())
+    throw ModelError("real-valued node inputs (stacked scores) cannot be saved in a model file");
   out << "node_features " << fs.node_features.size();
   for (int f : fs.node_features) out << " " << f;
   out << "\n";

@@ -43,7 +43,7 @@ inline int Model::num_node_inputs() const {
   const int f = static_cast<int>(features.node_features.size());
   const int per = features.node_given_binned ? features.bins_per_feature
                                              : features.node_binning.bins_per_feature;
-  return f * per + (bias ? 1 : 0);
+  return f * per + static_cast<int>(features.node_real_features.size()) + (bias ? 1 : 0);
 }
 
 inline int Model::group_inputs(int g) const {
@@ -161,6 +161,22 @@ inline PreparedScene prepare_scene(const Model& model, const SegmentScene& scene
                             std::to_string(fs.node_binning.num_raw_features()) +
                             " features, the model uses " + std::to_string(nf));
     out.x.leftCols(nf * bins) = apply_binning(fs.node_binning, selected);
+  }
+  if (!fs.node_real_features.empty()) {
+    // The raw values: raw_node_features, or node_features when those are not binned.
+    const Eigen::MatrixXd& raw = scene.raw_node_features.cols() > 0 || fs.node_given_binned
+                                     ? scene.raw_node_features
+                                     : scene.node_features;
+    const int first =
+        inputs - (model.bias ? 1 : 0) - static_cast<int>(fs.node_real_features.size());
+    for (std::size_t c = 0; c < fs.node_real_features.size(); ++c) {
+      const int f = fs.node_real_features[c];
+      if (f < 0 || f >= raw.cols() || raw.rows() != N)
+        throw InvalidArgument("real-valued node input " + std::to_string(f) + " outside the " +
+                                  std::to_string(raw.cols()) + " raw node columns",
+                              scene.name);
+      out.x.col(first + static_cast<int>(c)) = raw.col(f);
+    }
   }
   if (model.bias) out.x.col(inputs - 1).setOnes();
 
