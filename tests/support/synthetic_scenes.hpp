@@ -28,7 +28,12 @@ inline SegmentDataset synthetic_dataset(const SyntheticParams& p) {
   SegmentDataset ds;
   ds.source = "synthetic";
   ds.label_set.kind = "synthetic";
-  for (int k = 0; k < p.classes; ++k) ds.label_set.names.push_back("c" + std::to_string(k));
+  // name += ... rather than "c" + ...: GCC 12 raises a bogus -Wrestrict on the latter when inlined.
+  for (int k = 0; k < p.classes; ++k) {
+    std::string name = "c";
+    name += std::to_string(k);
+    ds.label_set.names.push_back(name);
+  }
   ds.label_set.objects = {{0, 1}};
   ds.label_set.attribute_names = {"a0", "a1"};
   for (int k = 0; k < p.classes; ++k) ds.label_set.class_attributes.push_back({k % 2});
@@ -39,7 +44,8 @@ inline SegmentDataset synthetic_dataset(const SyntheticParams& p) {
   std::vector<Eigen::MatrixXd> raw_nodes, raw_edges;
   for (int s = 0; s < p.scenes; ++s) {
     SegmentScene sc;
-    sc.name = "scene" + std::to_string(s);
+    sc.name = "scene";
+    sc.name += std::to_string(s);
     Eigen::MatrixXd x(p.nodes, p.raw_node_features);
     for (int i = 0; i < p.nodes; ++i) {
       sc.segment_ids.push_back(100 + i);
