@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 #include <string>
 
 #include "scenelab/core/error.hpp"
@@ -69,8 +70,9 @@ inline std::vector<int> BoostedTrees::predict(const Eigen::MatrixXd& x, int roun
 
 inline void check_boosted_trees_params(const BoostedTreesParams& p) {
   auto bad = [](const std::string& field, const std::string& range, double v) {
-    throw InvalidArgument("boosted trees: " + field + " = " + std::to_string(v) + " outside " +
-                          range);
+    std::ostringstream value;
+    value << v;
+    throw InvalidArgument("boosted trees: " + field + " = " + value.str() + " outside " + range);
   };
   if (p.rounds < 1) bad("rounds", ">= 1", p.rounds);
   if (p.max_depth < 1 || p.max_depth > 16) bad("max_depth", "1..16", p.max_depth);
