@@ -399,6 +399,102 @@ std::vector<std::uint32_t> merge_segments(const Voxels& vx, const std::vector<st
   return parent;
 }
 
+/// The leftover merge (SegmentationParams::voxel_leftover_size, voxel_leftover_ratio), smallest
+/// segments first: a segment with fewer than voxel_leftover_size points joins the adjacent
+/// segment (at least kMinPairs voxel pairs of border) with which it shares the longest border,
+/// among those whose mean colour is within the merge pass's colour and chroma limits and that are
+/// either at least voxel_leftover_ratio times larger (the leftover is then at most 1/ratio of the
+/// result) or small themselves with a union still below voxel_leftover_size (so fragments of one
+/// small thing gather without growing past the limit). Sizes, colours and borders are updated as
+/// segments join. Returns the union-find parent array over ranks.
+std::vector<std::uint32_t> merge_leftovers(const Voxels& vx, const std::vector<std::int32_t>& label,
+                                           int num_ranks, const SegmentationParams& params) {
+  const auto nr = static_cast<std::size_t>(num_ranks);
+  std::vector<std::uint32_t> parent(nr);
+  std::iota(parent.begin(), parent.end(), 0u);
+  const std::int64_t limit = params.voxel_leftover_size;
+  if (limit <= 0) return parent;
+  const double ratio = params.voxel_leftover_ratio;
+  std::vector<std::int64_t> points(nr, 0);
+  std::vector<double> voxels(nr, 0.0);
+  const bool colour = !vx.colour.empty();
+  std::vector<Eigen::Vector3d> colour_sum(colour ? nr : 0, Eigen::Vector3d::Zero());
+  for (std::size_t c = 0; c < vx.size(); ++c) {
+    if (label[c] == kNone) continue;
+    const auto l = static_cast<std::size_t>(label[c]);
+    points[l] += vx.count[c];
+    voxels[l] += 1.0;
+    if (colour) colour_sum[l] += vx.colour[c].cast<double>();
+  }
+  // Border lengths (voxel pairs) from each small segment to its neighbours, sorted by neighbour.
+  std::vector<std::vector<std::pair<std::uint32_t, int>>> border(nr);
+  {
+    std::unordered_map<std::uint64_t, int> pairs;
+    for (std::size_t s = 0; s < vx.size(); ++s) {
+      const std::int32_t a = label[s];
+      if (a == kNone || points[static_cast<std::size_t>(a)] >= limit) continue;
+      for (std::uint32_t k = vx.nb_begin[s]; k < vx.nb_begin[s + 1]; ++k) {
+        const std::int32_t b = label[vx.nb[k]];
+        if (b == kNone || a == b) continue;
+        ++pairs[(static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint32_t>(b)];
+      }
+    }
+    for (const auto& [key, n] : pairs)
+      border[key >> 32].emplace_back(static_cast<std::uint32_t>(key & 0xffffffffu), n);
+    for (auto& b : border) std::sort(b.begin(), b.end());
+  }
+  std::vector<std::uint32_t> order;
+  for (std::size_t r = 0; r < nr; ++r)
+    if (points[r] > 0 && points[r] < limit) order.push_back(static_cast<std::uint32_t>(r));
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::uint32_t a, std::uint32_t b) { return points[a] < points[b]; });
+  // Members of each small root (for its border); a root that reaches the limit stops merging.
+  std::vector<std::vector<std::uint32_t>> members(nr);
+  for (std::uint32_t r : order) members[r].push_back(r);
+  constexpr int kMinPairs = 3;
+  const double c_merge2 = params.voxel_merge_colour_distance * params.voxel_merge_colour_distance;
+  const double chroma = params.voxel_merge_chroma_distance;
+  std::vector<std::pair<std::uint32_t, int>> to;
+  for (std::uint32_t r : order) {
+    const std::uint32_t ra = find_root(parent, r);
+    if (ra != r || points[ra] >= limit) continue;
+    to.clear();
+    for (std::uint32_t m : members[ra])
+      for (const auto& [b, n] : border[m]) {
+        const std::uint32_t rb = find_root(parent, b);
+        if (rb != ra) to.emplace_back(rb, n);
+      }
+    std::sort(to.begin(), to.end());
+    std::uint32_t best = ra;
+    int best_pairs = kMinPairs - 1;
+    for (std::size_t i = 0; i < to.size();) {
+      const std::uint32_t rb = to[i].first;
+      int n = 0;
+      for (; i < to.size() && to[i].first == rb; ++i) n += to[i].second;
+      if (n <= best_pairs || points[rb] < points[ra]) continue;
+      const bool large = points[rb] >= limit;
+      if (large && static_cast<double>(points[rb]) < ratio * static_cast<double>(points[ra]))
+        continue;
+      if (!large && points[ra] + points[rb] >= limit) continue;
+      if (colour) {
+        const Eigen::Vector3d ca = colour_sum[ra] / voxels[ra], cb = colour_sum[rb] / voxels[rb];
+        if (c_merge2 > 0.0 && (ca - cb).squaredNorm() > c_merge2) continue;
+        if (chroma > 0.0 && chroma_distance(ca, cb) > chroma) continue;
+      }
+      best = rb;
+      best_pairs = n;
+    }
+    if (best == ra) continue;
+    parent[ra] = best;
+    points[best] += points[ra];
+    voxels[best] += voxels[ra];
+    if (colour) colour_sum[best] += colour_sum[ra];
+    if (points[best] < limit)
+      members[best].insert(members[best].end(), members[ra].begin(), members[ra].end());
+  }
+  return parent;
+}
+
 /// Absorption of unsettled voxels (absorb_rounds.hpp) scored by |n_S . (x - a_t)| / tau(d) +
 /// |colour - colour_t| / voxel_colour_distance for a settled neighbour t of segment S: the
 /// distance to S's plane (normal n_S) through t's anchor a_t, the grown voxel of S that t's chain
@@ -597,6 +693,10 @@ VoxelGrowth grow_voxels(const Scene& scene, const std::vector<std::uint32_t>& va
   // The merge pass again: segments that a seam of small-segment voxels kept apart are now
   // adjacent (dropped voxels, kNone, take part in no merge).
   parent = merge_segments(vx, label, num_ranks, params, tau, origin);
+  for (std::size_t c = 0; c < nv; ++c)
+    if (label[c] != kNone)
+      label[c] = static_cast<std::int32_t>(find_root(parent, static_cast<std::uint32_t>(label[c])));
+  parent = merge_leftovers(vx, label, num_ranks, params);
   for (std::size_t c = 0; c < nv; ++c)
     if (label[c] != kNone)
       label[c] = static_cast<std::int32_t>(find_root(parent, static_cast<std::uint32_t>(label[c])));

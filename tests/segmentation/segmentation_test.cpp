@@ -405,6 +405,56 @@ TEST(VoxelSegmentation, SmallSegmentPolicies) {
   EXPECT_GE(none.dropped_points, 5u);
 }
 
+/// A 1 m x 1 m floor (z = 0, points every 5 mm) with a 20 cm x 10 cm vertical flap standing on
+/// it (y = 0.5, facing the camera), seen from (0.5, -0.6, 1.2); the flap's colour is `flap`.
+/// Returns the scene; flap points are the last ones (`flap_points` of them).
+Scene floor_with_flap(const Rgb& flap, std::size_t& flap_points) {
+  Scene s;
+  s.sensor_origin = Eigen::Vector3d(0.5, -0.6, 1.2);
+  for (int i = 0; i < 200; ++i)
+    for (int j = 0; j < 200; ++j) {
+      s.xyz.emplace_back(0.0025f + 0.005f * i, 0.0025f + 0.005f * j, 0.0f);
+      s.rgb.push_back(Rgb{120, 120, 120});
+    }
+  flap_points = 0;
+  for (int i = 0; i < 40; ++i)
+    for (int k = 0; k < 20; ++k) {
+      s.xyz.emplace_back(0.4025f + 0.005f * i, 0.5f, 0.0025f + 0.005f * k);
+      s.rgb.push_back(flap);
+      ++flap_points;
+    }
+  return s;
+}
+
+TEST(VoxelSegmentation, LeftoverMergeJoinsSmallSegmentsOfTheSameColour) {
+  std::size_t flap = 0;
+  SegmentationParams prm = SegmentationParams::fused_scene();
+  // Off: the flap is a segment of its own (its voxels above the crease band at least).
+  prm.voxel_leftover_size = 0;
+  const Scene grey = floor_with_flap(Rgb{120, 120, 120}, flap);
+  const Segmentation off = segment_scene(grey, prm);
+  check_coverage(grey, off);
+  const std::size_t top = grey.size() - 1;  // the flap's top corner, far from the crease
+  ASSERT_NE(off.segment[top], off.segment[0]);
+  const int flap_size = off.segment_size[static_cast<std::size_t>(off.segment[top])];
+  EXPECT_GE(flap_size, prm.voxel_min_segment_size);
+  EXPECT_LT(flap_size, 1500);
+  // On (the default): the flap, below 1500 points and 20 times smaller than the floor, joins it.
+  prm.voxel_leftover_size = SegmentationParams{}.voxel_leftover_size;
+  const Segmentation on = segment_scene(grey, prm);
+  check_coverage(grey, on);
+  EXPECT_EQ(on.segment[top], on.segment[0]);
+  EXPECT_EQ(on.num_segments, off.num_segments - 1);
+  // Not when the colours differ, nor when the floor is not 20 times larger.
+  const Scene red = floor_with_flap(Rgb{200, 40, 40}, flap);
+  const Segmentation other = segment_scene(red, prm);
+  EXPECT_NE(other.segment[top], other.segment[0]);
+  prm.voxel_leftover_ratio = 1000.0;
+  const Segmentation ratio = segment_scene(grey, prm);
+  EXPECT_NE(ratio.segment[top], ratio.segment[0]);
+  EXPECT_EQ(ratio.segment, off.segment);
+}
+
 TEST(VoxelSegmentation, BadParameters) {
   const Scene s = small_fused();
   SegmentationParams prm = SegmentationParams::fused_scene();
@@ -419,6 +469,12 @@ TEST(VoxelSegmentation, BadParameters) {
   EXPECT_THROW(segment_scene(s, prm), InvalidArgument);
   prm = SegmentationParams::fused_scene();
   prm.voxel_min_segment_size = 0;
+  EXPECT_THROW(segment_scene(s, prm), InvalidArgument);
+  prm = SegmentationParams::fused_scene();
+  prm.voxel_leftover_size = -1;
+  EXPECT_THROW(segment_scene(s, prm), InvalidArgument);
+  prm = SegmentationParams::fused_scene();
+  prm.voxel_leftover_ratio = 0.5;
   EXPECT_THROW(segment_scene(s, prm), InvalidArgument);
 }
 

@@ -108,6 +108,9 @@ TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
       const char* dump = std::getenv("SCENELAB_SIM_DUMP");
       if (dump != nullptr && *dump == '1') {
         const std::size_t lost = testing::dump_impure_segments(room, s, seg, truth, std::cout);
+        std::cout << "  segment sizes:";
+        for (int size : seg.segment_size) std::cout << " " << size;
+        std::cout << "\n";
         EXPECT_LE(static_cast<double>(lost), (1.0 - q.pure_point_fraction) * s.size() + 1.0);
       }
       sum_pure += q.pure_point_fraction;

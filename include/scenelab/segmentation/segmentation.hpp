@@ -163,6 +163,14 @@ struct SegmentationParams {
   /// saturation only: one wall lit and in shadow passes, a grey board on a cream wall does not).
   double voxel_merge_colour_distance = 45.0;
   double voxel_merge_chroma_distance = 15.0;
+  /// Leftover merge, after the small-segment policy and the second merge pass (smallest first):
+  /// a segment with fewer than voxel_leftover_size points joins the adjacent segment with which it
+  /// shares the longest border, among those whose mean colour passes the merge pass's colour and
+  /// chroma limits and that are at least voxel_leftover_ratio times larger, or small as well with
+  /// a union still below voxel_leftover_size. No plane test (fragments of folds, creases, legs);
+  /// the ratio keeps a wrong merge from spoiling the larger segment. 0 turns it off.
+  int voxel_leftover_size = 1500;
+  double voxel_leftover_ratio = 20.0;
 
   /// The paper's rule everywhere (method points): the defaults above without the voxel method.
   static SegmentationParams paper() {
