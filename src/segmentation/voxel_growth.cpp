@@ -403,10 +403,11 @@ std::vector<std::uint32_t> merge_segments(const Voxels& vx, const std::vector<st
 /// segments first: a segment with fewer than voxel_leftover_size points joins the adjacent
 /// segment (at least kMinPairs voxel pairs of border) with which it shares the longest border,
 /// among those whose mean colour is within the merge pass's colour and chroma limits and that are
-/// either at least voxel_leftover_ratio times larger (the leftover is then at most 1/ratio of the
-/// result) or small themselves with a union still below voxel_leftover_size (so fragments of one
-/// small thing gather without growing past the limit). Sizes, colours and borders are updated as
-/// segments join. Returns the union-find parent array over ranks.
+/// either large with all the leftovers that join them together at most 1 / voxel_leftover_ratio
+/// of their own size (so a wrong merge cannot spoil them) or small themselves with a union still
+/// below voxel_leftover_size (so fragments of one small thing gather without growing past the
+/// limit). Sizes, colours and borders are updated as segments join. Returns the union-find parent
+/// array over ranks.
 std::vector<std::uint32_t> merge_leftovers(const Voxels& vx, const std::vector<std::int32_t>& label,
                                            int num_ranks, const SegmentationParams& params) {
   const auto nr = static_cast<std::size_t>(num_ranks);
@@ -448,6 +449,10 @@ std::vector<std::uint32_t> merge_leftovers(const Voxels& vx, const std::vector<s
     if (points[r] > 0 && points[r] < limit) order.push_back(static_cast<std::uint32_t>(r));
   std::stable_sort(order.begin(), order.end(),
                    [&](std::uint32_t a, std::uint32_t b) { return points[a] < points[b]; });
+  // What each large segment had before the merge and what has joined it since: all leftovers
+  // that join one segment together stay below 1 / ratio of it.
+  const std::vector<std::int64_t> own = points;
+  std::vector<std::int64_t> joined(nr, 0);
   // Members of each small root (for its border); a root that reaches the limit stops merging.
   std::vector<std::vector<std::uint32_t>> members(nr);
   for (std::uint32_t r : order) members[r].push_back(r);
@@ -473,7 +478,8 @@ std::vector<std::uint32_t> merge_leftovers(const Voxels& vx, const std::vector<s
       for (; i < to.size() && to[i].first == rb; ++i) n += to[i].second;
       if (n <= best_pairs || points[rb] < points[ra]) continue;
       const bool large = points[rb] >= limit;
-      if (large && static_cast<double>(points[rb]) < ratio * static_cast<double>(points[ra]))
+      if (large &&
+          static_cast<double>(own[rb]) < ratio * static_cast<double>(joined[rb] + points[ra]))
         continue;
       if (!large && points[ra] + points[rb] >= limit) continue;
       if (colour) {
@@ -486,6 +492,7 @@ std::vector<std::uint32_t> merge_leftovers(const Voxels& vx, const std::vector<s
     }
     if (best == ra) continue;
     parent[ra] = best;
+    if (points[best] >= limit) joined[best] += points[ra];
     points[best] += points[ra];
     voxels[best] += voxels[ra];
     if (colour) colour_sum[best] += colour_sum[ra];

@@ -166,11 +166,12 @@ struct SegmentationParams {
   /// Leftover merge, after the small-segment policy and the second merge pass (smallest first):
   /// a segment with fewer than voxel_leftover_size points joins the adjacent segment with which it
   /// shares the longest border, among those whose mean colour passes the merge pass's colour and
-  /// chroma limits and that are at least voxel_leftover_ratio times larger, or small as well with
-  /// a union still below voxel_leftover_size. No plane test (fragments of folds, creases, legs);
-  /// the ratio keeps a wrong merge from spoiling the larger segment. 0 turns it off.
+  /// chroma limits and that are large, with all the leftovers joining one segment together at most
+  /// 1 / voxel_leftover_ratio of its own size, or small as well with a union still below
+  /// voxel_leftover_size. No plane test (fragments of folds, creases, legs); the ratio keeps
+  /// wrong merges from spoiling the larger segment. 0 turns it off.
   int voxel_leftover_size = 1500;
-  double voxel_leftover_ratio = 20.0;
+  double voxel_leftover_ratio = 50.0;
 
   /// The paper's rule everywhere (method points): the defaults above without the voxel method.
   static SegmentationParams paper() {
