@@ -60,7 +60,9 @@ enum class GrowthMethod {
   /// against the segment's own plane fit (voxel_region_angle_deg), and a step test (distance along
   /// the normal below the noise-scaled tolerance tau(d)); then adjacent segments with compatible
   /// planes and a step-free border are merged, and segments below voxel_min_segment_size points are
-  /// absorbed into their neighbours (small_segment_policy). Every point takes its voxel's segment.
+  /// absorbed into their neighbours (small_segment_policy); segments still below
+  /// voxel_leftover_size join a same-colour neighbour (the leftover merge). Every point takes its
+  /// voxel's segment.
   voxels,
 };
 
