@@ -60,7 +60,9 @@ enum class GrowthMethod {
   /// against the segment's own plane fit (voxel_region_angle_deg), and a step test (distance along
   /// the normal below the noise-scaled tolerance tau(d)); then adjacent segments with compatible
   /// planes and a step-free border are merged, and segments below voxel_min_segment_size points are
-  /// absorbed into their neighbours (small_segment_policy). Every point takes its voxel's segment.
+  /// absorbed into their neighbours (small_segment_policy); segments still below
+  /// voxel_leftover_size join a same-colour neighbour (the leftover merge). Every point takes its
+  /// voxel's segment.
   voxels,
 };
 
@@ -163,6 +165,15 @@ struct SegmentationParams {
   /// saturation only: one wall lit and in shadow passes, a grey board on a cream wall does not).
   double voxel_merge_colour_distance = 45.0;
   double voxel_merge_chroma_distance = 15.0;
+  /// Leftover merge, after the small-segment policy and the second merge pass (smallest first):
+  /// a segment with fewer than voxel_leftover_size points joins the adjacent segment with which it
+  /// shares the longest border, among those whose mean colour passes the merge pass's colour and
+  /// chroma limits and that are large, with all the leftovers joining one segment together at most
+  /// 1 / voxel_leftover_ratio of its own size, or small as well with a union still below
+  /// voxel_leftover_size. No plane test (fragments of folds, creases, legs); the ratio keeps
+  /// wrong merges from spoiling the larger segment. 0 turns it off.
+  int voxel_leftover_size = 1500;
+  double voxel_leftover_ratio = 50.0;
 
   /// The paper's rule everywhere (method points): the defaults above without the voxel method.
   static SegmentationParams paper() {
