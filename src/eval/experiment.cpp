@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "scenelab/core/error.hpp"
+#include "scenelab/eval/boosted_node_model.hpp"
 
 #include "scenelab/inference/mip.hpp"
 #include "scenelab/inference/qpbo.hpp"
@@ -99,6 +100,19 @@ Model make_fold_model(const SegmentDataset& dataset, const std::vector<int>& tra
                             dataset.source);
   if (fs.node_features.empty())
     for (int f = 0; f < fs.num_raw_node_features; ++f) fs.node_features.push_back(f);
+  if (params.stack_boosted && (params.stack_boosted_real || params.stack_boosted_only)) {
+    // The last K raw columns are the stacked log-probabilities: real-valued inputs (not binned),
+    // and with stack_boosted_only the only binned ones.
+    const int K = dataset.label_set.size();
+    const int first_score = std::max(0, fs.num_raw_node_features - K);
+    fs.node_features.resize(static_cast<std::size_t>(first_score));
+    if (params.stack_boosted_only) {
+      fs.node_features.clear();
+      for (int k = 0; k < K; ++k) fs.node_features.push_back(first_score + k);
+    }
+    if (params.stack_boosted_real)
+      for (int k = 0; k < K; ++k) fs.node_real_features.push_back(first_score + k);
+  }
   fs.bins_per_feature = dataset.bins_per_feature;
   fs.node_given_binned = dataset.node_binned && !(params.rebin_nodes && have_raw);
   std::vector<SegmentScene> kept;
@@ -521,15 +535,28 @@ ExperimentReport run_experiment(const SegmentDataset& dataset, const ExperimentP
   ExperimentParams fold_params = params;
   if (fold_threads > 1) fold_params.train.threads = 1;
   std::vector<FoldReport> reports(static_cast<std::size_t>(nfolds));
+  check_boosted_options(params);
+  const SegmentDataset& outer_dataset = dataset;
   const auto wall_start = std::chrono::steady_clock::now();
   auto run_fold = [&](int f) {
     const ExperimentParams& params = fold_params;
     const Fold& fold = folds[static_cast<std::size_t>(f)];
     FoldReport fr;
     fr.fold = f + 1;
+    if (params.node_model == "gbt") {  // boosted trees alone (eval/boosted_node_model.hpp)
+      fr = run_boosted_node_fold(outer_dataset, fold, params);
+      fr.fold = f + 1;
+      reports[static_cast<std::size_t>(f)] = std::move(fr);
+      return;
+    }
     std::vector<int> truth, pred, pred_qpbo;
     Eigen::MatrixXd mtruth(0, K), mpred(0, K);
     const auto start = std::chrono::steady_clock::now();
+    // Stacking: this fold's scenes with the boosted trees' class log-probabilities appended to
+    // their raw node features (out-of-fold on the training scenes); every step below uses it.
+    SegmentDataset stacked;
+    if (params.stack_boosted) stacked = stack_boosted_scores(outer_dataset, fold, params, &fr);
+    const SegmentDataset& dataset = params.stack_boosted ? stacked : outer_dataset;
     Model model;
     int majority = 0;
     if (max_class) {
