@@ -12,10 +12,13 @@
 #include <string>
 #include <thread>
 
+#include "run_jobs.hpp"
 #include "scenelab/core/error.hpp"
 
 namespace scenelab {
 namespace {
+
+using detail::run_jobs;
 
 // The matrix holding a scene's raw node values (see make_fold_model).
 const Eigen::MatrixXd& raw_of(const SegmentDataset& dataset, const SegmentScene& scene) {
@@ -38,28 +41,6 @@ std::vector<int> selected_columns(const ExperimentParams& params, int available)
       throw InvalidArgument("feature set '" + params.features + "' needs column " +
                             std::to_string(c) + " of " + std::to_string(available));
   return cols;
-}
-
-// Runs job(0..jobs-1) on `threads` threads; results are written by index by the jobs.
-template <typename Job>
-void run_parallel(int jobs, int threads, const Job& job) {
-  threads = std::max(1, std::min(threads, jobs));
-  std::atomic<int> next{0};
-  std::vector<std::exception_ptr> errors(static_cast<std::size_t>(threads));
-  auto worker = [&](int t) {
-    try {
-      for (int j = next++; j < jobs; j = next++) job(j);
-    } catch (...) {
-      errors[static_cast<std::size_t>(t)] = std::current_exception();
-      next = jobs;
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(worker, t);
-  worker(0);
-  for (auto& th : pool) th.join();
-  for (const auto& e : errors)
-    if (e) std::rethrow_exception(e);
 }
 
 BoostedTreesParams tree_params(const ExperimentParams& params, int max_depth, int rounds) {
@@ -168,7 +149,7 @@ BoostedSelection select_boosted_trees(const SegmentDataset& dataset, const std::
   // oof[(d * R + r) * n + scene]
   std::vector<Eigen::MatrixXd> oof(static_cast<std::size_t>(D * R * n));
   const int threads = std::max(1, params.train.threads);
-  run_parallel(D * k, threads, [&](int job) {
+  run_jobs(D * k, threads, [&](int job) {
     const int d = job / k, f = job % k;
     std::vector<int> inner_train, held;
     for (int s = 0; s < n; ++s)

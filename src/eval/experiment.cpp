@@ -23,6 +23,7 @@
 #include "scenelab/inference/exact.hpp"
 #define SCENELAB_HAVE_EXACT 1
 #endif
+#include "run_jobs.hpp"
 
 namespace scenelab {
 
@@ -273,29 +274,7 @@ Eigen::MatrixXd predict_multilabel(const Model& model, const SegmentScene& scene
 
 namespace {
 
-// Runs job(0..jobs-1) on `threads` threads (the caller's included), each job once; the first
-// exception stops the remaining jobs and is rethrown. Jobs write their results by index, so the
-// outcome does not depend on the schedule.
-template <typename Job>
-void run_jobs(int jobs, int threads, const Job& job) {
-  threads = std::max(1, std::min(threads, jobs));
-  std::atomic<int> next{0};
-  std::vector<std::exception_ptr> errors(static_cast<std::size_t>(threads));
-  auto worker = [&](int t) {
-    try {
-      for (int j = next++; j < jobs; j = next++) job(j);
-    } catch (...) {
-      errors[static_cast<std::size_t>(t)] = std::current_exception();
-      next = jobs;
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(worker, t);
-  worker(0);
-  for (auto& th : pool) th.join();
-  for (const auto& e : errors)
-    if (e) std::rethrow_exception(e);
-}
+using detail::run_jobs;
 
 // Correct and total over the test scenes (nodes; attribute indicators for attribute models).
 struct Counts {

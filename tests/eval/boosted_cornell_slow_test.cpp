@@ -9,19 +9,13 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "support/run_cli.hpp"
+
 namespace {
 
 const std::string kOffice = "../shared/data/cornell/office";
 
-std::string run_cli(const std::string& args, int* status) {
-  const std::string cmd = std::string(SCENELAB_CLI) + " " + args + " 2>/dev/null";
-  std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(cmd.c_str(), "r"), pclose);
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (pipe && fgets(buf.data(), buf.size(), pipe.get())) out += buf.data();
-  *status = pclose(pipe.release());
-  return out;
-}
+using scenelab::testing::run_cli;
 
 TEST(SlowCornellBoosted, OfficeNodeOnlyFoldByTheTrees) {
   int status = 0;

@@ -13,25 +13,19 @@
 #include "scenelab/eval/experiment.hpp"
 #include "scenelab/io/cornell.hpp"
 
+#include "support/run_cli.hpp"
+
 namespace scenelab {
 namespace {
 
 const std::string kHome = "../shared/data/cornell/home";
 const std::string kOffice = "../shared/data/cornell/office";
 
-std::string run(const std::string& args, int* status) {
-  const std::string cmd = std::string(SCENELAB_CLI) + " " + args + " 2>/dev/null";
-  std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(cmd.c_str(), "r"), pclose);
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (pipe && fgets(buf.data(), buf.size(), pipe.get())) out += buf.data();
-  *status = pclose(pipe.release());
-  return out;
-}
+using scenelab::testing::run_cli;
 
 TEST(CornellEvaluateCli, MaxClassJsonOnOffice) {
   int status = 0;
-  const std::string out = run("evaluate " + kOffice + " --variant max_class --json", &status);
+  const std::string out = run_cli("evaluate " + kOffice + " --variant max_class --json", &status);
   ASSERT_EQ(status, 0) << out;
   const auto j = nlohmann::json::parse(out);
   for (const char* key : {"micro_precision", "micro_recall", "macro_precision", "macro_recall",
@@ -47,16 +41,17 @@ TEST(CornellEvaluateCli, MaxClassJsonOnOffice) {
 
 TEST(CornellEvaluateCli, RejectsBadArguments) {
   int status = 0;
-  run("evaluate " + kOffice + " --variant crf", &status);
+  run_cli("evaluate " + kOffice + " --variant crf", &status);
   EXPECT_NE(status, 0);
-  run("evaluate /nonexistent/folder --variant node_only", &status);
+  run_cli("evaluate /nonexistent/folder --variant node_only", &status);
   EXPECT_NE(status, 0);
-  run("evaluate " + kOffice + " --variant node_only --features colour", &status);
+  run_cli("evaluate " + kOffice + " --variant node_only --features colour", &status);
   EXPECT_NE(status, 0);
   for (const char* bad : {"--fold-threads 0", "--oracle crf", "--edge-scale -1", "--cache-size -1",
                           "--oracle-max-nodes -2", "--assoc-edge-columns 999", "--node-bins 0",
                           "--node-bins-grid 10 -1"}) {
-    run("evaluate " + kHome + " --variant parsimon --max-folds 1 --C 1 --passes 1 " + bad, &status);
+    run_cli("evaluate " + kHome + " --variant parsimon --max-folds 1 --C 1 --passes 1 " + bad,
+            &status);
     EXPECT_NE(status, 0) << bad;
   }
 }

@@ -1,0 +1,23 @@
+// Test helper: runs the `scenelab` command (SCENELAB_CLI) with the given arguments, from the
+// repository root as ctest does, and returns what it printed on stdout (stderr discarded) and its
+// exit status.
+#pragma once
+
+#include <array>
+#include <cstdio>
+#include <memory>
+#include <string>
+
+namespace scenelab::testing {
+
+inline std::string run_cli(const std::string& args, int* status) {
+  const std::string cmd = std::string(SCENELAB_CLI) + " " + args + " 2>/dev/null";
+  std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(cmd.c_str(), "r"), pclose);
+  std::string out;
+  std::array<char, 4096> buf{};
+  while (pipe && fgets(buf.data(), static_cast<int>(buf.size()), pipe.get())) out += buf.data();
+  *status = pclose(pipe.release());
+  return out;
+}
+
+}  // namespace scenelab::testing
