@@ -17,212 +17,150 @@
 namespace scenelab::cli {
 namespace {
 
+// The options of `evaluate` and `train`. Options with the library's form and meaning bind
+// straight to `params` (whose defaults are the library's, but for the cutting plane's iteration
+// cap); the few whose command-line form differs are kept here and mapped by checked_params.
 struct CommonOptions {
   std::string dataset;
-  std::string variant = "parsimon";
-  std::string features = "all";
-  std::string loss = "micro";
-  double C = 0.0;
-  std::vector<double> C_grid;
-  int max_iterations = 300;
-  double epsilon = 1e-3;
-  int threads = 2;
-  bool given_binning = false;
-  std::vector<int> node_bins;
-  std::vector<int> node_bins_grid;
-  bool attributes = false;
-  bool progress = false;
-  bool round_oracle = false;
-  bool one_label_node_only = false;
-  bool init_node_only = false;
-  double node_C = 0.0;
-  std::string trainer = "ssvm";
-  int passes = 100;
-  int assoc_edge_columns = -1;
-  int cache_size = 8;
-  double edge_scale = 1.0;
-  int fold_threads = 2;
-  std::string oracle = "qpbo";
-  double oracle_time_limit = 2.0;
-  long long oracle_max_nodes = 0;
-  int cache_passes = 5;
-  int inner_folds = 3;
-  int inner_repeats = 1;
-  int inner_passes = 0;
-  std::string selection_score = "mean";
-  bool warm_path = false;
-  int path_passes = 0;
-  std::string final_model = "selected";
-  bool average_candidate = false;
-  std::string node_model = "mrf";
-  bool stack_gbt = false;
-  bool stack_gbt_real = false;
-  bool stack_gbt_only = false;
-  std::vector<int> gbt_depth_grid;
-  std::vector<int> gbt_rounds_grid;
-  double gbt_learning_rate = 0.1;
-  int gbt_inner_folds = 4;
+  ExperimentParams params = [] {
+    ExperimentParams p;
+    p.train.max_iterations = 300;
+    return p;
+  }();
+  std::string loss = "micro";        // -> params.train.loss
+  std::string oracle = "qpbo";       // -> params.exact_oracle, params.train.round_oracle
+  bool given_binning = false;        // -> !params.rebin_nodes
+  bool attributes = false;           // -> params.label_space
+  bool round_oracle = false;         // -> params.train.round_oracle
+  bool one_label_node_only = false;  // -> params.train.node_only_constraint
 };
 
 void add_common(CLI::App* cmd, CommonOptions& o) {
+  ExperimentParams& p = o.params;
   cmd->add_option("DATASET", o.dataset, "Cornell folder (e.g. ../shared/data/cornell/home)")
       ->required();
-  cmd->add_option("--variant", o.variant, "node_only, assoc, nonassoc, parsimon (or max_class)");
-  cmd->add_option("--features", o.features, "node features: image, shape or all");
+  cmd->add_option("--variant", p.variant, "node_only, assoc, nonassoc, parsimon (or max_class)");
+  cmd->add_option("--features", p.features, "node features: image, shape or all");
   cmd->add_option("--loss", o.loss, "micro or macro (class-weighted) Hamming loss");
-  cmd->add_option("--C", o.C, "fixed C (default: chosen by cross-validation inside training)");
-  cmd->add_option("--C-grid", o.C_grid, "C values tried by the inner cross-validation");
-  cmd->add_option("--inner-folds", o.inner_folds, "folds of the inner C cross-validation");
-  cmd->add_option("--inner-repeats", o.inner_repeats,
+  cmd->add_option("--C", p.C, "fixed C (default: chosen by cross-validation inside training)");
+  cmd->add_option("--C-grid", p.C_grid, "C values tried by the inner cross-validation");
+  cmd->add_option("--inner-folds", p.inner_folds, "folds of the inner C cross-validation");
+  cmd->add_option("--inner-repeats", p.inner_repeats,
                   "repeats of the inner cross-validation (repeat r >= 1: scenes permuted, seed r)");
-  cmd->add_option("--inner-passes", o.inner_passes,
+  cmd->add_option("--inner-passes", p.inner_passes,
                   "bcfw passes of the inner cross-validation's trainings (0: --passes)");
-  cmd->add_option("--selection-score", o.selection_score,
+  cmd->add_option("--selection-score", p.selection_score,
                   "inner-CV score: mean (of the inner folds' accuracies) or pooled (correct over "
                   "all inner test nodes)");
-  cmd->add_flag("--warm-path", o.warm_path,
+  cmd->add_flag("--warm-path", p.warm_path,
                 "bcfw inner CV: each split's C grid ascending, warm-started from the previous C");
-  cmd->add_option("--path-passes", o.path_passes,
+  cmd->add_option("--path-passes", p.path_passes,
                   "bcfw passes of each warm-started C after the first (0: the inner passes)");
-  cmd->add_option("--final-model", o.final_model,
+  cmd->add_option("--final-model", p.final_model,
                   "selected (trained at the C chosen by inner CV) or average (mean weights of the "
                   "models at every C of the grid, no inner CV)");
-  cmd->add_flag("--average-candidate", o.average_candidate,
+  cmd->add_flag("--average-candidate", p.average_candidate,
                 "inner CV also scores the average of the grid's models (C 0 when it wins)");
-  cmd->add_option("--max-iterations", o.max_iterations, "cutting-plane iteration cap");
-  cmd->add_option("--epsilon", o.epsilon, "cutting-plane stopping tolerance");
-  cmd->add_option("--threads", o.threads, "separation-oracle threads");
+  cmd->add_option("--max-iterations", p.train.max_iterations, "cutting-plane iteration cap");
+  cmd->add_option("--epsilon", p.train.epsilon, "cutting-plane stopping tolerance");
+  cmd->add_option("--threads", p.train.threads, "separation-oracle threads");
   cmd->add_flag("--given-binning", o.given_binning,
                 "use the dataset's binned node columns instead of binning per fold");
-  cmd->add_option("--node-bins-grid", o.node_bins_grid,
+  cmd->add_option("--node-bins-grid", p.node_bins_grid,
                   "node bins tried by the inner cross-validation, jointly with C");
-  cmd->add_option("--node-bins", o.node_bins,
+  cmd->add_option("--node-bins", p.node_bins,
                   "bins per raw node feature when binning per fold; several values: merged\n"
                   "multi-resolution thresholds (default: 10)");
   cmd->add_flag("--attributes", o.attributes,
                 "multi-label training and prediction over the class attributes");
-  cmd->add_flag("--progress", o.progress, "per-iteration progress on stderr");
+  cmd->add_flag("--progress", p.train.progress, "per-iteration progress on stderr");
   cmd->add_flag("--round-oracle", o.round_oracle,
                 "training oracle: QPBO rounded to one label per node instead of the relaxation");
-  cmd->add_flag("--init-node-only", o.init_node_only,
+  cmd->add_flag("--init-node-only", p.init_from_node_only,
                 "context models: start from (and regularise towards) a node-only solution");
   cmd->add_option(
-      "--trainer", o.trainer,
+      "--trainer", p.trainer,
       "ssvm (1-slack cutting plane, the paper's) or bcfw (block-coordinate Frank-Wolfe)");
-  cmd->add_option("--passes", o.passes, "bcfw: passes over the training scenes");
-  cmd->add_option("--fold-threads", o.fold_threads,
+  cmd->add_option("--passes", p.passes, "bcfw: passes over the training scenes");
+  cmd->add_option("--fold-threads", p.fold_threads,
                   "folds run concurrently (MIP test inference runs them serially)");
   cmd->add_option(
-      "--edge-scale", o.edge_scale,
+      "--edge-scale", p.edge_scale,
       "weight of edge terms relative to node terms (default 1, the paper's; 0: nodes / edges)");
   cmd->add_option("--oracle", o.oracle,
                   "bcfw loss-augmented inference: qpbo (the paper's relaxation), qpbo_rounded or "
                   "exact (one label per node)");
-  cmd->add_option("--oracle-time-limit", o.oracle_time_limit,
+  cmd->add_option("--oracle-time-limit", p.oracle_time_limit,
                   "bcfw: seconds per exact oracle call (the incumbent is used when hit)");
-  cmd->add_option("--oracle-max-nodes", o.oracle_max_nodes,
+  cmd->add_option("--oracle-max-nodes", p.oracle_max_nodes,
                   "bcfw: branch-and-bound nodes per exact oracle call (0: no limit)");
-  cmd->add_option("--cache-size", o.cache_size, "bcfw: cached oracle corners per scene (0: off)");
-  cmd->add_option("--cache-passes", o.cache_passes,
+  cmd->add_option("--cache-size", p.cache_size, "bcfw: cached oracle corners per scene (0: off)");
+  cmd->add_option("--cache-passes", p.cache_passes,
                   "bcfw: passes over cached corners after each oracle pass (0: off)");
-  cmd->add_option("--assoc-edge-columns", o.assoc_edge_columns,
+  cmd->add_option("--assoc-edge-columns", p.assoc_edge_columns,
                   "leading binned edge columns that are (object-)associative (default: the "
                   "file's A times 10)");
-  cmd->add_option("--node-C", o.node_C, "C of that node-only model (default: inner CV)");
+  cmd->add_option("--node-C", p.node_only_C, "C of that node-only model (default: inner CV)");
   cmd->add_flag("--one-label-node-only", o.one_label_node_only,
                 "node_only training oracle with one label per node (multi-class SVM)");
-  cmd->add_option("--node-model", o.node_model,
+  cmd->add_option("--node-model", p.node_model,
                   "node_only model: mrf (the structural SVM, default) or gbt (gradient-boosted\n"
                   "trees on the raw node features; evaluate only)");
-  cmd->add_flag("--stack-gbt", o.stack_gbt,
+  cmd->add_flag("--stack-gbt", p.stack_boosted,
                 "append the boosted trees' out-of-fold class log-probabilities to the MRF's\n"
                 "raw node features (binned per fold; evaluate only)");
-  cmd->add_flag("--stack-gbt-real", o.stack_gbt_real,
+  cmd->add_flag("--stack-gbt-real", p.stack_boosted_real,
                 "with --stack-gbt: the log-probabilities enter the MRF as real values, unbinned");
-  cmd->add_flag("--stack-gbt-only", o.stack_gbt_only,
+  cmd->add_flag("--stack-gbt-only", p.stack_boosted_only,
                 "with --stack-gbt: the MRF's node inputs are the stacked scores only");
-  cmd->add_option("--gbt-depth-grid", o.gbt_depth_grid,
+  cmd->add_option("--gbt-depth-grid", p.boosted.depth_grid,
                   "boosted trees: depths tried by the inner cross-validation (default 2 4)");
   cmd->add_option(
-      "--gbt-rounds-grid", o.gbt_rounds_grid,
+      "--gbt-rounds-grid", p.boosted.rounds_grid,
       "boosted trees: rounds tried by the inner cross-validation (default 100 200 400)");
-  cmd->add_option("--gbt-learning-rate", o.gbt_learning_rate, "boosted trees: shrinkage (0.1)");
-  cmd->add_option("--gbt-inner-folds", o.gbt_inner_folds,
+  cmd->add_option("--gbt-learning-rate", p.boosted.trees.learning_rate,
+                  "boosted trees: shrinkage (0.1)");
+  cmd->add_option("--gbt-inner-folds", p.boosted.inner_folds,
                   "boosted trees: inner folds of the training scenes (4)");
 }
 
-ExperimentParams to_params(const CommonOptions& o) {
-  ExperimentParams p;
-  p.variant = o.variant;
-  p.features = o.features;
-  p.C = o.C;
-  if (!o.C_grid.empty()) p.C_grid = o.C_grid;
+// The parameters the options give, with the command-line forms mapped and every value checked.
+ExperimentParams checked_params(const CommonOptions& o) {
+  ExperimentParams p = o.params;
   if (o.loss != "micro" && o.loss != "macro")
     throw InvalidArgument("--loss must be micro or macro, got '" + o.loss + "'");
   p.train.loss = o.loss == "micro" ? LossKind::micro : LossKind::macro;
-  if (o.max_iterations < 1) throw InvalidArgument("--max-iterations must be at least 1");
-  p.train.max_iterations = o.max_iterations;
-  if (o.trainer != "ssvm" && o.trainer != "bcfw")
-    throw InvalidArgument("--trainer must be ssvm or bcfw, got '" + o.trainer + "'");
-  if (o.passes < 1) throw InvalidArgument("--passes must be at least 1");
-  p.trainer = o.trainer;
-  p.passes = o.passes;
-  p.assoc_edge_columns = o.assoc_edge_columns;
-  if (o.cache_size < 0 || o.cache_passes < 0)
+  if (p.train.max_iterations < 1) throw InvalidArgument("--max-iterations must be at least 1");
+  if (p.trainer != "ssvm" && p.trainer != "bcfw")
+    throw InvalidArgument("--trainer must be ssvm or bcfw, got '" + p.trainer + "'");
+  if (p.passes < 1) throw InvalidArgument("--passes must be at least 1");
+  if (p.cache_size < 0 || p.cache_passes < 0)
     throw InvalidArgument("--cache-size and --cache-passes must be at least 0");
-  p.cache_size = o.cache_size;
   if (o.oracle != "qpbo" && o.oracle != "qpbo_rounded" && o.oracle != "exact")
     throw InvalidArgument("--oracle must be qpbo, qpbo_rounded or exact, got '" + o.oracle + "'");
   p.exact_oracle = o.oracle == "exact";
-  if (!(o.oracle_time_limit > 0.0)) throw InvalidArgument("--oracle-time-limit must be positive");
-  p.oracle_time_limit = o.oracle_time_limit;
-  if (o.oracle_max_nodes < 0) throw InvalidArgument("--oracle-max-nodes must be at least 0");
-  p.oracle_max_nodes = o.oracle_max_nodes;
-  if (o.edge_scale < 0.0) throw InvalidArgument("--edge-scale must be at least 0");
-  p.edge_scale = o.edge_scale;
-  if (o.fold_threads < 1) throw InvalidArgument("--fold-threads must be at least 1");
-  p.fold_threads = o.fold_threads;
-  p.cache_passes = o.cache_passes;
-  if (o.inner_folds < 2) throw InvalidArgument("--inner-folds must be at least 2");
-  if (o.inner_repeats < 1) throw InvalidArgument("--inner-repeats must be at least 1");
-  if (o.inner_passes < 0) throw InvalidArgument("--inner-passes must be at least 0");
-  if (o.selection_score != "mean" && o.selection_score != "pooled")
-    throw InvalidArgument("--selection-score must be mean or pooled, got '" + o.selection_score +
+  if (!(p.oracle_time_limit > 0.0)) throw InvalidArgument("--oracle-time-limit must be positive");
+  if (p.oracle_max_nodes < 0) throw InvalidArgument("--oracle-max-nodes must be at least 0");
+  if (p.edge_scale < 0.0) throw InvalidArgument("--edge-scale must be at least 0");
+  if (p.fold_threads < 1) throw InvalidArgument("--fold-threads must be at least 1");
+  if (p.inner_folds < 2) throw InvalidArgument("--inner-folds must be at least 2");
+  if (p.inner_repeats < 1) throw InvalidArgument("--inner-repeats must be at least 1");
+  if (p.inner_passes < 0) throw InvalidArgument("--inner-passes must be at least 0");
+  if (p.selection_score != "mean" && p.selection_score != "pooled")
+    throw InvalidArgument("--selection-score must be mean or pooled, got '" + p.selection_score +
                           "'");
-  p.inner_folds = o.inner_folds;
-  p.inner_repeats = o.inner_repeats;
-  p.inner_passes = o.inner_passes;
-  p.selection_score = o.selection_score;
-  if (o.path_passes < 0) throw InvalidArgument("--path-passes must be at least 0");
-  if (o.final_model != "selected" && o.final_model != "average")
-    throw InvalidArgument("--final-model must be selected or average, got '" + o.final_model + "'");
-  p.warm_path = o.warm_path;
-  p.path_passes = o.path_passes;
-  p.final_model = o.final_model;
-  p.average_candidate = o.average_candidate;
-  p.train.epsilon = o.epsilon;
-  p.train.threads = std::max(1, o.threads);
-  p.train.progress = o.progress;
+  if (p.path_passes < 0) throw InvalidArgument("--path-passes must be at least 0");
+  if (p.final_model != "selected" && p.final_model != "average")
+    throw InvalidArgument("--final-model must be selected or average, got '" + p.final_model + "'");
+  p.train.threads = std::max(1, p.train.threads);
   p.train.round_oracle = o.round_oracle || o.oracle == "qpbo_rounded";
-  p.init_from_node_only = o.init_node_only;
-  p.node_only_C = o.node_C;
   if (o.one_label_node_only) p.train.node_only_constraint = LabelConstraint::exactly_one;
   p.rebin_nodes = !o.given_binning;
-  for (int b : o.node_bins)
+  for (int b : p.node_bins)
     if (b < 1) throw InvalidArgument("--node-bins values must be positive");
-  for (int b : o.node_bins_grid)
+  for (int b : p.node_bins_grid)
     if (b < 1) throw InvalidArgument("--node-bins-grid values must be positive");
-  p.node_bins_grid = o.node_bins_grid;
-  p.node_bins = o.node_bins;
   p.label_space = o.attributes ? LabelSpace::attributes : LabelSpace::classes;
-  p.node_model = o.node_model;
-  p.stack_boosted = o.stack_gbt;
-  p.stack_boosted_real = o.stack_gbt_real;
-  p.stack_boosted_only = o.stack_gbt_only;
-  if (!o.gbt_depth_grid.empty()) p.boosted.depth_grid = o.gbt_depth_grid;
-  if (!o.gbt_rounds_grid.empty()) p.boosted.rounds_grid = o.gbt_rounds_grid;
-  p.boosted.trees.learning_rate = o.gbt_learning_rate;
-  p.boosted.inner_folds = o.gbt_inner_folds;
   check_boosted_options(p);
   (void)cornell_feature_subset(p.features);
   if (p.variant != "max_class") (void)parse_variant(p.variant);
@@ -237,15 +175,10 @@ nlohmann::json metrics_json(const Metrics& m) {
           {"macro_recall", r2(m.macro_recall)}};
 }
 
-void run_evaluate(const CommonOptions& o, int folds, int max_folds, const std::string& inference,
-                  double mip_limit, bool json) {
-  ExperimentParams p = to_params(o);
-  p.folds = folds;
-  p.max_folds = max_folds;
-  if (inference != "mip" && inference != "exact" && inference != "qpbo")
-    throw InvalidArgument("--inference must be qpbo, mip or exact, got '" + inference + "'");
-  p.inference = inference;
-  p.mip_time_limit_seconds = mip_limit;
+void run_evaluate(const CommonOptions& o, bool json) {
+  const ExperimentParams p = checked_params(o);
+  if (p.inference != "mip" && p.inference != "exact" && p.inference != "qpbo")
+    throw InvalidArgument("--inference must be qpbo, mip or exact, got '" + p.inference + "'");
   const SegmentDataset dataset = read_cornell(o.dataset);
   const ExperimentReport r = run_experiment(dataset, p);
   const bool attr = p.label_space == LabelSpace::attributes;
@@ -282,7 +215,7 @@ void run_evaluate(const CommonOptions& o, int folds, int max_folds, const std::s
     confusion.push_back(row);
   }
   out["confusion"] = confusion;
-  out["inference"] = {{"method", p.variant == "max_class" ? "none" : inference},
+  out["inference"] = {{"method", p.variant == "max_class" ? "none" : p.inference},
                       {"median_ms", r.median_ms},
                       {"max_ms", r.max_ms},
                       {"optimal", r.all_optimal}};
@@ -334,19 +267,17 @@ const Registration kEvaluate{
     "evaluate", [](CLI::App& app) {
       auto* cmd = app.add_subcommand("evaluate", "k-fold experiment on a Cornell dataset folder");
       auto o = std::make_shared<CommonOptions>();
-      auto folds = std::make_shared<int>(4);
-      auto max_folds = std::make_shared<int>(0);
-      auto inference = std::make_shared<std::string>("mip");
-      auto mip_limit = std::make_shared<double>(60.0);
       auto json = std::make_shared<bool>(false);
       add_common(cmd, *o);
-      cmd->add_option("--folds", *folds, "number of folds (the published ones when they match)");
-      cmd->add_option("--max-folds", *max_folds, "run only the first N folds");
-
-      cmd->add_option("--inference", *inference, "test-time inference: qpbo, mip or exact");
-      cmd->add_option("--mip-time-limit", *mip_limit, "seconds per scene for the MIP");
+      cmd->add_option("--folds", o->params.folds,
+                      "number of folds (the published ones when they match)");
+      cmd->add_option("--max-folds", o->params.max_folds, "run only the first N folds");
+      cmd->add_option("--inference", o->params.inference,
+                      "test-time inference: qpbo, mip or exact");
+      cmd->add_option("--mip-time-limit", o->params.mip_time_limit_seconds,
+                      "seconds per scene for the MIP");
       cmd->add_flag("--json", *json, "one JSON object on stdout");
-      cmd->callback([=] { run_evaluate(*o, *folds, *max_folds, *inference, *mip_limit, *json); });
+      cmd->callback([=] { run_evaluate(*o, *json); });
     }};
 
 const Registration kTrain{
@@ -357,7 +288,7 @@ const Registration kTrain{
       add_common(cmd, *o);
       cmd->add_option("--out", *out, "model file to write")->required();
       cmd->callback([=] {
-        ExperimentParams p = to_params(*o);
+        ExperimentParams p = checked_params(*o);
         if (p.variant == "max_class") throw InvalidArgument("max_class is not a trainable model");
         if (p.node_model != "mrf" || p.stack_boosted)
           throw InvalidArgument("--node-model gbt and --stack-gbt are evaluate options");
