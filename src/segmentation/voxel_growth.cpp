@@ -340,6 +340,7 @@ std::vector<std::uint32_t> merge_segments(const Voxels& vx, const std::vector<st
   const double chroma = params.voxel_merge_chroma_distance;
   struct Contact {
     int pairs = 0;
+    int touch[2] = {0, 0};  ///< voxels of the lower / higher rank that touch the other segment
     double step = 0.0, dot = 0.0, tol = 0.0;
   };
   std::unordered_map<std::uint64_t, Contact> contacts;
@@ -360,7 +361,41 @@ std::vector<std::uint32_t> merge_segments(const Voxels& vx, const std::vector<st
       c.tol += 0.5 * (tau(vx.depth[s]) + tau(vx.depth[t]));
     }
   }
-  // Candidate borders: at least kMinPairs voxel pairs, smooth on average and step-free.
+  // Layers of one surface (voxel_layer_overlap): the voxels of each segment that touch the other.
+  const double layer_overlap = params.voxel_layer_overlap;
+  if (layer_overlap > 0.0) {
+    std::int32_t seen[26];
+    for (std::size_t s = 0; s < vx.size(); ++s) {
+      const std::int32_t a = label[s];
+      if (a == kNone) continue;
+      int ns = 0;
+      for (std::uint32_t k = vx.nb_begin[s]; k < vx.nb_begin[s + 1]; ++k) {
+        const std::int32_t b = label[vx.nb[k]];
+        if (b == kNone || b == a || std::find(seen, seen + ns, b) != seen + ns) continue;
+        seen[ns++] = b;
+        const std::uint64_t key =
+            a < b ? (static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint32_t>(b)
+                  : (static_cast<std::uint64_t>(b) << 32) | static_cast<std::uint32_t>(a);
+        const auto it = contacts.find(key);
+        if (it != contacts.end()) ++it->second.touch[a < b ? 0 : 1];
+      }
+    }
+  }
+  // Overlapping layers: the smaller segment (at least kLayerMinVoxels voxels) touches the other
+  // with at least layer_overlap of its voxels, kLayerPairsPerVoxel voxel pairs per touching voxel
+  // (a border line has 1-3), and the mean step is below kLayerStep tau (the layers' offset).
+  constexpr double kLayerMinVoxels = 100.0, kLayerPairsPerVoxel = 3.0, kLayerStep = 2.5;
+  auto layered = [&](std::uint64_t key, const Contact& c) {
+    if (!(layer_overlap > 0.0) || c.step > kLayerStep * c.tol) return false;
+    const PlaneSums& lo = sums[key >> 32];
+    const PlaneSums& hi = sums[key & 0xffffffffu];
+    if (std::min(lo.m, hi.m) < kLayerMinVoxels) return false;
+    if (c.pairs < kLayerPairsPerVoxel * (c.touch[0] + c.touch[1])) return false;
+    const double share = lo.m < hi.m ? c.touch[0] / lo.m : c.touch[1] / hi.m;
+    return share >= layer_overlap;
+  };
+  // Candidate borders: at least kMinPairs voxel pairs, smooth on average and step-free (or the
+  // overlap of two layers).
   constexpr int kMinPairs = 3;
   // A merge needs the mean step across the border below half of tau (growth's own test is
   // per pair, at tau): fragments of one surface meet without a step, a board on a wall does not.
@@ -369,7 +404,8 @@ std::vector<std::uint32_t> merge_segments(const Voxels& vx, const std::vector<st
   const double cos_merge = std::cos(params.voxel_merge_angle_deg * M_PI / 180);
   std::vector<std::pair<std::uint64_t, int>> candidates;
   for (const auto& [key, c] : contacts) {
-    if (c.pairs < kMinPairs || c.dot < cos_local * c.pairs || c.step > kMergeStep * c.tol) continue;
+    if (c.pairs < kMinPairs || c.dot < cos_local * c.pairs) continue;
+    if (c.step > kMergeStep * c.tol && !layered(key, c)) continue;
     candidates.emplace_back(key, c.pairs);
   }
   // Longest borders first; ties by the key so that the order is fixed.
@@ -420,30 +456,52 @@ std::vector<std::uint32_t> merge_leftovers(const Voxels& vx, const std::vector<s
   std::vector<double> voxels(nr, 0.0);
   const bool colour = !vx.colour.empty();
   std::vector<Eigen::Vector3d> colour_sum(colour ? nr : 0, Eigen::Vector3d::Zero());
+  // Sums of the voxel normals, centroids (relative to vx.centroid[0]) and depths (the surface
+  // test of voxel_leftover_surface_ratio).
+  std::vector<Eigen::Vector3d> normal_sum(nr, Eigen::Vector3d::Zero()),
+      centroid_sum(nr, Eigen::Vector3d::Zero());
+  std::vector<double> depth_sum(nr, 0.0);
+  const Eigen::Vector3f origin = vx.centroid[0];
   for (std::size_t c = 0; c < vx.size(); ++c) {
     if (label[c] == kNone) continue;
     const auto l = static_cast<std::size_t>(label[c]);
     points[l] += vx.count[c];
     voxels[l] += 1.0;
     if (colour) colour_sum[l] += vx.colour[c].cast<double>();
+    normal_sum[l] += vx.normal[c].cast<double>();
+    centroid_sum[l] += (vx.centroid[c] - origin).cast<double>();
+    depth_sum[l] += vx.depth[c];
   }
-  // Border lengths (voxel pairs) from each small segment to its neighbours, sorted by neighbour.
-  std::vector<std::vector<std::pair<std::uint32_t, int>>> border(nr);
+  // Borders from each small segment to its neighbours, sorted by neighbour: voxel pairs and the
+  // sums of the neighbour's voxel centroids and normals over them.
+  struct Border {
+    std::uint32_t to = 0;
+    int pairs = 0;
+    Eigen::Vector3d xsum = Eigen::Vector3d::Zero(), nsum = Eigen::Vector3d::Zero();
+    bool operator<(const Border& o) const { return to < o.to; }
+  };
+  std::vector<std::vector<Border>> border(nr);
   {
-    std::unordered_map<std::uint64_t, int> pairs;
+    std::unordered_map<std::uint64_t, Border> pairs;
     for (std::size_t s = 0; s < vx.size(); ++s) {
       const std::int32_t a = label[s];
       if (a == kNone || points[static_cast<std::size_t>(a)] >= limit) continue;
       for (std::uint32_t k = vx.nb_begin[s]; k < vx.nb_begin[s + 1]; ++k) {
-        const std::int32_t b = label[vx.nb[k]];
+        const std::uint32_t t = vx.nb[k];
+        const std::int32_t b = label[t];
         if (b == kNone || a == b) continue;
-        ++pairs[(static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint32_t>(b)];
+        Border& bd = pairs[(static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint32_t>(b)];
+        bd.to = static_cast<std::uint32_t>(b);
+        ++bd.pairs;
+        bd.xsum += (vx.centroid[t] - origin).cast<double>();
+        bd.nsum += vx.normal[t].cast<double>();
       }
     }
-    for (const auto& [key, n] : pairs)
-      border[key >> 32].emplace_back(static_cast<std::uint32_t>(key & 0xffffffffu), n);
+    for (const auto& [key, bd] : pairs) border[key >> 32].push_back(bd);
     for (auto& b : border) std::sort(b.begin(), b.end());
   }
+  const double surface_ratio = params.voxel_leftover_surface_ratio;
+  const double cos_surface = std::cos(params.voxel_local_angle_deg * M_PI / 180);
   std::vector<std::uint32_t> order;
   for (std::size_t r = 0; r < nr; ++r)
     if (points[r] > 0 && points[r] < limit) order.push_back(static_cast<std::uint32_t>(r));
@@ -459,34 +517,52 @@ std::vector<std::uint32_t> merge_leftovers(const Voxels& vx, const std::vector<s
   constexpr int kMinPairs = 3;
   const double c_merge2 = params.voxel_merge_colour_distance * params.voxel_merge_colour_distance;
   const double chroma = params.voxel_merge_chroma_distance;
-  std::vector<std::pair<std::uint32_t, int>> to;
+  auto colours_match = [&](std::uint32_t ra, std::uint32_t rb) {
+    if (!colour) return true;
+    const Eigen::Vector3d ca = colour_sum[ra] / voxels[ra], cb = colour_sum[rb] / voxels[rb];
+    if (c_merge2 > 0.0 && (ca - cb).squaredNorm() > c_merge2) return false;
+    return !(chroma > 0.0 && chroma_distance(ca, cb) > chroma);
+  };
+  std::vector<Border> to;
   for (std::uint32_t r : order) {
     const std::uint32_t ra = find_root(parent, r);
     if (ra != r || points[ra] >= limit) continue;
     to.clear();
     for (std::uint32_t m : members[ra])
-      for (const auto& [b, n] : border[m]) {
-        const std::uint32_t rb = find_root(parent, b);
-        if (rb != ra) to.emplace_back(rb, n);
+      for (const Border& bd : border[m]) {
+        Border b = bd;
+        b.to = find_root(parent, bd.to);
+        if (b.to != ra) to.push_back(b);
       }
     std::sort(to.begin(), to.end());
     std::uint32_t best = ra;
     int best_pairs = kMinPairs - 1;
+    const Eigen::Vector3d na = normal_sum[ra].normalized(), xa = centroid_sum[ra] / voxels[ra];
+    const double da = depth_sum[ra] / voxels[ra];
+    const double tau_a = params.voxel_step_base + params.voxel_step_per_d2 * da * da;
     for (std::size_t i = 0; i < to.size();) {
-      const std::uint32_t rb = to[i].first;
+      const std::uint32_t rb = to[i].to;
       int n = 0;
-      for (; i < to.size() && to[i].first == rb; ++i) n += to[i].second;
-      if (n <= best_pairs || points[rb] < points[ra]) continue;
-      const bool large = points[rb] >= limit;
-      if (large &&
-          static_cast<double>(own[rb]) < ratio * static_cast<double>(joined[rb] + points[ra]))
-        continue;
-      if (!large && points[ra] + points[rb] >= limit) continue;
-      if (colour) {
-        const Eigen::Vector3d ca = colour_sum[ra] / voxels[ra], cb = colour_sum[rb] / voxels[rb];
-        if (c_merge2 > 0.0 && (ca - cb).squaredNorm() > c_merge2) continue;
-        if (chroma > 0.0 && chroma_distance(ca, cb) > chroma) continue;
+      Eigen::Vector3d xb = Eigen::Vector3d::Zero(), nb = Eigen::Vector3d::Zero();
+      for (; i < to.size() && to[i].to == rb; ++i) {
+        n += to[i].pairs;
+        xb += to[i].xsum;
+        nb += to[i].nsum;
       }
+      if (n <= best_pairs || points[rb] < points[ra]) continue;
+      if (!colours_match(ra, rb)) continue;
+      const bool large = points[rb] >= limit;
+      // The leftover continues rb's surface where they meet: its normal agrees with rb's border
+      // voxels' and its centroid lies on their plane (and they on its own).
+      xb /= n;
+      nb.normalize();
+      const bool surface = surface_ratio > 0.0 && na.dot(nb) > cos_surface &&
+                           std::abs(nb.dot(xa - xb)) < tau_a && std::abs(na.dot(xa - xb)) < tau_a;
+      const double cap = surface ? surface_ratio : ratio;
+      if (large &&
+          static_cast<double>(own[rb]) < cap * static_cast<double>(joined[rb] + points[ra]))
+        continue;
+      if (!large && !surface && points[ra] + points[rb] >= limit) continue;
       best = rb;
       best_pairs = n;
     }
@@ -496,6 +572,9 @@ std::vector<std::uint32_t> merge_leftovers(const Voxels& vx, const std::vector<s
     points[best] += points[ra];
     voxels[best] += voxels[ra];
     if (colour) colour_sum[best] += colour_sum[ra];
+    normal_sum[best] += normal_sum[ra];
+    centroid_sum[best] += centroid_sum[ra];
+    depth_sum[best] += depth_sum[ra];
     if (points[best] < limit)
       members[best].insert(members[best].end(), members[ra].begin(), members[ra].end());
   }

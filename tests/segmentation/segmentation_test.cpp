@@ -476,6 +476,16 @@ TEST(VoxelSegmentation, BadParameters) {
   prm = SegmentationParams::fused_scene();
   prm.voxel_leftover_ratio = 0.5;
   EXPECT_THROW(segment_scene(s, prm), InvalidArgument);
+  prm = SegmentationParams::fused_scene();
+  prm.voxel_leftover_surface_ratio = 0.5;
+  EXPECT_THROW(segment_scene(s, prm), InvalidArgument);
+  prm.voxel_leftover_surface_ratio = 0.0;  // off
+  EXPECT_NO_THROW(segment_scene(s, prm));
+  prm = SegmentationParams::fused_scene();
+  prm.voxel_layer_overlap = 1.5;
+  EXPECT_THROW(segment_scene(s, prm), InvalidArgument);
+  prm.voxel_layer_overlap = -0.1;
+  EXPECT_THROW(segment_scene(s, prm), InvalidArgument);
 }
 
 // ---- quality metrics on hand-made examples ----------------------------------------------------

@@ -116,20 +116,20 @@ TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
       sum_pure += q.pure_point_fraction;
       ++scenes;
       if (custom) continue;
-      // Regression floors, per scene 0.01 below the measured pure-point share (session 4: office
+      // Regression floors, per scene 0.01 below the measured pure-point share (session 5: office
       // 0.970, 0.968, 0.974; home 0.928, 0.954, 0.894: target 0.95) and UE (<= 0.047); segment
-      // counts measured 47-140 (target 30-120; home 1 is above it).
+      // counts measured 46-134 (target 30-120; home 1 is above it).
       const bool office = std::string(kind) == "office";
       const double measured[2][3] = {{0.970, 0.968, 0.974}, {0.928, 0.954, 0.894}};
       EXPECT_GE(q.pure_point_fraction, measured[office ? 0 : 1][seed - 1] - 0.01)
           << kind << " seed " << seed;
       EXPECT_LT(q.under_segmentation_error, 0.055) << kind << " seed " << seed;
       EXPECT_GE(seg.num_segments, 40) << kind << " seed " << seed;
-      EXPECT_LE(seg.num_segments, office ? 125 : 145) << kind << " seed " << seed;
+      EXPECT_LE(seg.num_segments, office ? 125 : 140) << kind << " seed " << seed;
     }
   std::cout << "mean pure-point share " << sum_pure / scenes << "\n";
   if (!custom) {
-    EXPECT_GE(sum_pure / scenes, 0.943);  // measured 0.948 (session 4: 0.9478)
+    EXPECT_GE(sum_pure / scenes, 0.943);  // measured 0.948 (session 5: 0.9480)
   }
 }
 
