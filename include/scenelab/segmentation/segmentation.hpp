@@ -174,13 +174,15 @@ struct SegmentationParams {
   /// wrong merges from spoiling the larger segment. 0 turns it off.
   int voxel_leftover_size = 1500;
   double voxel_leftover_ratio = 50.0;
-  /// Session 5, leftover merge: a leftover that continues the neighbour's surface (mean normal
-  /// within voxel_local_angle_deg of the neighbour's border voxels' mean normal, its centroid
-  /// within tau(d) of the neighbour's border plane and of its own plane through that border, and
-  /// the merge pass's colour limits) may join a large segment as long as all leftovers joining
-  /// it stay below 1 / voxel_leftover_surface_ratio of its own size (instead of
-  /// voxel_leftover_ratio), and a small one whatever the union's size. 0 turns it off.
-  double voxel_leftover_surface_ratio = 10.0;
+  /// Session 5, leftover merge, off by default (0): a leftover that continues the neighbour's
+  /// surface (mean normal within voxel_local_angle_deg of the neighbour's border voxels' mean
+  /// normal, its centroid within tau(d) of their plane and of its own plane through them, and the
+  /// merge pass's colour limits) may join a large segment as long as all leftovers joining it stay
+  /// below 1 / voxel_leftover_surface_ratio of its own size (instead of voxel_leftover_ratio), and
+  /// a small one whatever the union's size. At 10 it lowered the tuning scenes' counts (home 1 140
+  /// -> 134) at no purity cost there, but cost a held-out scene 0.010 of pure share
+  /// (docs/segmentation.md), so it is off.
+  double voxel_leftover_surface_ratio = 0.0;
   /// Session 5, merge pass: two segments that are layers of one surface (the registration error
   /// offsets one surface seen by two views along its normal, so the growth makes two overlapping
   /// segments) merge with a mean step up to 2.5 tau instead of tau / 2: at least this share of the
