@@ -326,6 +326,41 @@ void brute_band(const testing::FaceSplit& s, const std::vector<Eigen::Vector3f>&
   if (n > 0) mean /= static_cast<double>(n);
 }
 
+/// The fused cloud's measured offset of the parallel contacts (angle <= 3 deg) whose exact
+/// offset lies in each bucket: what a step of that size looks like in the data.
+struct OffsetBuckets {
+  static constexpr std::array<double, 6> kEdges{0.0, 0.001, 0.003, 0.007, 0.013, 0.030};
+  std::array<std::vector<double>, 5> fused;
+  void add(const std::vector<Contact>& exact, const std::vector<Contact>& measured,
+           int min_points) {
+    std::map<std::pair<std::int32_t, std::int32_t>, const Contact*> by_pair;
+    for (const Contact& c : measured) by_pair[{c.a, c.b}] = &c;
+    for (const Contact& e : exact) {
+      const auto it = by_pair.find({e.a, e.b});
+      if (it == by_pair.end() || e.angle_deg > 3.0 || e.points_a < min_points ||
+          e.points_b < min_points || it->second->points_a < min_points ||
+          it->second->points_b < min_points)
+        continue;
+      for (std::size_t k = 0; k + 1 < kEdges.size(); ++k)
+        if (e.offset >= kEdges[k] && e.offset < kEdges[k + 1])
+          fused[k].push_back(it->second->offset);
+    }
+  }
+  void print(std::ostream& out) const {
+    for (std::size_t k = 0; k < fused.size(); ++k) {
+      std::vector<double> v = fused[k];
+      std::sort(v.begin(), v.end());
+      out << "    exact offset [" << 1000 * kEdges[k] << ", " << 1000 * kEdges[k + 1]
+          << ") mm: " << v.size() << " contacts";
+      if (!v.empty()) {
+        auto q = [&](double f) { return 1000 * v[static_cast<std::size_t>(f * (v.size() - 1))]; };
+        out << ", fused offset mm: p10 " << q(0.1) << " median " << q(0.5) << " p90 " << q(0.9);
+      }
+      out << "\n";
+    }
+  }
+};
+
 TEST(SlowObservableOracle, BoundOnTheSimulatedScenes) {
   bool custom = false;
   const std::vector<std::uint64_t> seeds = oracle_seeds(custom);
@@ -337,6 +372,7 @@ TEST(SlowObservableOracle, BoundOnTheSimulatedScenes) {
     table << " " << v.name << ": pure / diluted / UE / segments / joined |";
   table << "\n";
   bool checked_determinism = false;
+  OffsetBuckets all_buckets;
   for (const char* kind : {"office", "home"})
     for (std::uint64_t seed : seeds) {
       sim::SimParams sp;
@@ -357,6 +393,9 @@ TEST(SlowObservableOracle, BoundOnTheSimulatedScenes) {
       const std::vector<Contact> contacts_exact =
           testing::measure_contacts(faces, exact.xyz, s.rgb);
       const std::vector<Contact> contacts_fused = testing::measure_contacts(faces, s.xyz, s.rgb);
+      OffsetBuckets buckets;
+      buckets.add(contacts_exact, contacts_fused, 10);
+      all_buckets.add(contacts_exact, contacts_fused, 10);
       const Segmentation seg = segment_scene(s);
       const SegmentationQuality ours = evaluate_segmentation(truth, seg.segment);
       table << "| " << kind << ", seed " << seed << " | " << seg.num_segments << ", "
@@ -365,6 +404,8 @@ TEST(SlowObservableOracle, BoundOnTheSimulatedScenes) {
                 << faces.num_faces << " contacts (exact / fused) " << contacts_exact.size() << " / "
                 << contacts_fused.size() << " | ours: segments " << seg.num_segments << " pure "
                 << ours.pure_point_fraction << "\n";
+      std::cout << "  parallel contacts by exact offset, and their offset in the fused cloud:\n";
+      buckets.print(std::cout);
       std::map<std::string, testing::OracleResult> result;
       for (const Version& v : vs) {
         testing::OracleResult r =
@@ -520,6 +561,9 @@ TEST(SlowObservableOracle, BoundOnTheSimulatedScenes) {
       }
       table << "\n";
     }
+  std::cout << "all scenes: parallel contacts by exact offset, and their offset in the fused "
+               "cloud:\n";
+  all_buckets.print(std::cout);
   std::cout << table.str();
 }
 
