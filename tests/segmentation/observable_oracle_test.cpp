@@ -502,33 +502,63 @@ TEST(SlowObservableOracle, BoundOnTheSimulatedScenes) {
       // Diagnostics: the part pairs the sensor-level 10 mm oracle joins (points of the smaller
       // face), and our impure segments with the share of their points the oracle keeps pure.
       const std::map<std::int32_t, std::string> name = part_names(room, s, truth);
-      std::map<std::pair<std::int32_t, std::int32_t>, std::int64_t> pair_points;
-      for (const Contact& c : c10) {
-        const std::int32_t pa = faces.face_part[static_cast<std::size_t>(c.a)];
-        const std::int32_t pb = faces.face_part[static_cast<std::size_t>(c.b)];
-        if (!c.joined || pa == pb) continue;
-        pair_points[{std::min(pa, pb), std::max(pa, pb)}] +=
-            std::min(faces.face_size[static_cast<std::size_t>(c.a)],
-                     faces.face_size[static_cast<std::size_t>(c.b)]);
+      for (const char* vname : {"(ii) sensor 5 mm", "(ii) sensor 10 mm"}) {
+        std::map<std::pair<std::int32_t, std::int32_t>, std::int64_t> pair_points;
+        for (const Contact& c : result.at(vname).contacts) {
+          const std::int32_t pa = faces.face_part[static_cast<std::size_t>(c.a)];
+          const std::int32_t pb = faces.face_part[static_cast<std::size_t>(c.b)];
+          if (!c.joined || pa == pb) continue;
+          pair_points[{std::min(pa, pb), std::max(pa, pb)}] +=
+              std::min(faces.face_size[static_cast<std::size_t>(c.a)],
+                       faces.face_size[static_cast<std::size_t>(c.b)]);
+        }
+        std::vector<std::pair<std::int64_t, std::pair<std::int32_t, std::int32_t>>> pairs;
+        for (const auto& [k, n] : pair_points) pairs.emplace_back(-n, k);
+        std::sort(pairs.begin(), pairs.end());
+        std::cout << "  " << vname << ": largest cross-part joins (points of the smaller face):\n";
+        for (std::size_t k = 0; k < pairs.size() && k < 6; ++k)
+          std::cout << "    " << -pairs[k].first << "  " << name.at(pairs[k].second.first) << " + "
+                    << name.at(pairs[k].second.second) << "\n";
       }
-      std::vector<std::pair<std::int64_t, std::pair<std::int32_t, std::int32_t>>> pairs;
-      for (const auto& [k, n] : pair_points) pairs.emplace_back(-n, k);
-      std::sort(pairs.begin(), pairs.end());
-      std::cout << "  sensor 10 mm: largest cross-part joins (points of the smaller face):\n";
-      for (std::size_t k = 0; k < pairs.size() && k < 6; ++k)
-        std::cout << "    " << -pairs[k].first << "  " << name.at(pairs[k].second.first) << " + "
-                  << name.at(pairs[k].second.second) << "\n";
+      // Cross-part joins of the geometric version that the sensor 5 mm version does not make.
+      {
+        std::map<std::pair<std::int32_t, std::int32_t>, const Contact*> fused5;
+        for (const Contact& c : result.at("(ii) sensor 5 mm").contacts) fused5[{c.a, c.b}] = &c;
+        std::cout << "  (i) joins across parts that (ii) 5 mm does not make:\n";
+        for (const Contact& c : result.at("(i) geometric").contacts) {
+          const std::int32_t pa = faces.face_part[static_cast<std::size_t>(c.a)];
+          const std::int32_t pb = faces.face_part[static_cast<std::size_t>(c.b)];
+          if (!c.joined || pa == pb) continue;
+          const auto it = fused5.find({c.a, c.b});
+          if (it != fused5.end() && it->second->joined) continue;
+          std::cout << "    " << name.at(pa) << " ("
+                    << faces.face_size[static_cast<std::size_t>(c.a)] << ") + " << name.at(pb)
+                    << " (" << faces.face_size[static_cast<std::size_t>(c.b)] << "): exact offset "
+                    << 1000 * c.offset << " mm, angle " << c.angle_deg;
+          if (it == fused5.end()) {
+            std::cout << "; no contact in the fused cloud\n";
+          } else {
+            const Contact& f = *it->second;
+            std::cout << "; fused offset " << 1000 * f.offset << " mm, colour " << f.colour_distance
+                      << " (scatter " << f.colour_scatter << "), band points " << f.points_a
+                      << " / " << f.points_b << "\n";
+          }
+        }
+      }
       const testing::OracleResult& o10 = result.at("(ii) sensor 10 mm");
       const std::vector<char> oracle_pure = pure_segments(truth, o10.segment, o10.num_segments);
       const std::vector<char> ours_pure = pure_segments(truth, seg.segment, seg.num_segments);
       std::vector<std::map<std::int32_t, std::int64_t>> mix(
           static_cast<std::size_t>(seg.num_segments));
       std::vector<std::int64_t> avoidable(mix.size(), 0);
-      std::int64_t avoidable_total = 0;
+      std::int64_t avoidable_total = 0, avoidable5 = 0;
+      const testing::OracleResult& o5 = result.at("(ii) sensor 5 mm");
+      const std::vector<char> oracle5_pure = pure_segments(truth, o5.segment, o5.num_segments);
       for (std::size_t p = 0; p < s.size(); ++p) {
         if (seg.segment[p] == kNone || truth[p] == kNone) continue;
         const auto g = static_cast<std::size_t>(seg.segment[p]);
         ++mix[g][truth[p]];
+        if (!ours_pure[g] && oracle5_pure[static_cast<std::size_t>(o5.segment[p])]) ++avoidable5;
         if (!ours_pure[g] && oracle_pure[static_cast<std::size_t>(o10.segment[p])]) {
           ++avoidable[g];
           ++avoidable_total;
@@ -537,7 +567,9 @@ TEST(SlowObservableOracle, BoundOnTheSimulatedScenes) {
       std::cout << "  ours: points in impure segments that the sensor 10 mm oracle keeps in pure "
                    "segments: "
                 << static_cast<double>(avoidable_total) / static_cast<double>(ours.points)
-                << " of the scene; largest impure segments:\n";
+                << " of the scene (5 mm oracle: "
+                << static_cast<double>(avoidable5) / static_cast<double>(ours.points)
+                << "); largest impure segments:\n";
       std::vector<std::pair<std::int64_t, std::size_t>> impure;
       for (std::size_t g = 0; g < mix.size(); ++g) {
         if (ours_pure[g]) continue;
