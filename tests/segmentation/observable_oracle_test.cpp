@@ -550,7 +550,7 @@ TEST(SlowObservableOracle, BoundOnTheSimulatedScenes) {
       const std::vector<char> ours_pure = pure_segments(truth, seg.segment, seg.num_segments);
       std::vector<std::map<std::int32_t, std::int64_t>> mix(
           static_cast<std::size_t>(seg.num_segments));
-      std::vector<std::int64_t> avoidable(mix.size(), 0);
+      std::vector<std::int64_t> avoidable(mix.size(), 0), avoidable_at5(mix.size(), 0);
       std::int64_t avoidable_total = 0, avoidable5 = 0;
       const testing::OracleResult& o5 = result.at("(ii) sensor 5 mm");
       const std::vector<char> oracle5_pure = pure_segments(truth, o5.segment, o5.num_segments);
@@ -558,7 +558,10 @@ TEST(SlowObservableOracle, BoundOnTheSimulatedScenes) {
         if (seg.segment[p] == kNone || truth[p] == kNone) continue;
         const auto g = static_cast<std::size_t>(seg.segment[p]);
         ++mix[g][truth[p]];
-        if (!ours_pure[g] && oracle5_pure[static_cast<std::size_t>(o5.segment[p])]) ++avoidable5;
+        if (!ours_pure[g] && oracle5_pure[static_cast<std::size_t>(o5.segment[p])]) {
+          ++avoidable5;
+          ++avoidable_at5[g];
+        }
         if (!ours_pure[g] && oracle_pure[static_cast<std::size_t>(o10.segment[p])]) {
           ++avoidable[g];
           ++avoidable_total;
@@ -584,7 +587,8 @@ TEST(SlowObservableOracle, BoundOnTheSimulatedScenes) {
         std::vector<std::pair<std::int64_t, std::int32_t>> parts;
         for (const auto& [pt, n] : mix[g]) parts.emplace_back(-n, pt);
         std::sort(parts.begin(), parts.end());
-        std::cout << "    " << -impure[k].first << " points, avoidable "
+        std::cout << "    " << -impure[k].first << " points, avoidable (5 mm / 10 mm) "
+                  << static_cast<double>(avoidable_at5[g]) / total << " / "
                   << static_cast<double>(avoidable[g]) / total << ":";
         for (std::size_t j = 0; j < parts.size() && j < 3; ++j)
           std::cout << " " << static_cast<double>(-parts[j].first) / total << " "
