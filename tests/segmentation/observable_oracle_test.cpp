@@ -502,23 +502,45 @@ TEST(SlowObservableOracle, BoundOnTheSimulatedScenes) {
       // Diagnostics: the part pairs the sensor-level 10 mm oracle joins (points of the smaller
       // face), and our impure segments with the share of their points the oracle keeps pure.
       const std::map<std::int32_t, std::string> name = part_names(room, s, truth);
+      std::map<std::pair<std::int32_t, std::int32_t>, double> exact_offset;
+      for (const Contact& c : contacts_exact) exact_offset[{c.a, c.b}] = c.offset;
       for (const char* vname : {"(ii) sensor 5 mm", "(ii) sensor 10 mm"}) {
-        std::map<std::pair<std::int32_t, std::int32_t>, std::int64_t> pair_points;
+        // Per part pair: points of the smaller faces, and the largest join's offsets (exact,
+        // fused).
+        struct PairSum {
+          std::int64_t points = 0, largest = 0;
+          double exact = -1.0, fused = 0.0;
+        };
+        std::map<std::pair<std::int32_t, std::int32_t>, PairSum> pair_points;
         for (const Contact& c : result.at(vname).contacts) {
           const std::int32_t pa = faces.face_part[static_cast<std::size_t>(c.a)];
           const std::int32_t pb = faces.face_part[static_cast<std::size_t>(c.b)];
           if (!c.joined || pa == pb) continue;
-          pair_points[{std::min(pa, pb), std::max(pa, pb)}] +=
-              std::min(faces.face_size[static_cast<std::size_t>(c.a)],
-                       faces.face_size[static_cast<std::size_t>(c.b)]);
+          PairSum& ps = pair_points[{std::min(pa, pb), std::max(pa, pb)}];
+          const std::int64_t n = std::min(faces.face_size[static_cast<std::size_t>(c.a)],
+                                          faces.face_size[static_cast<std::size_t>(c.b)]);
+          ps.points += n;
+          if (n > ps.largest) {
+            ps.largest = n;
+            const auto it = exact_offset.find({c.a, c.b});
+            ps.exact = it == exact_offset.end() ? -1.0 : it->second;
+            ps.fused = c.offset;
+          }
         }
         std::vector<std::pair<std::int64_t, std::pair<std::int32_t, std::int32_t>>> pairs;
-        for (const auto& [k, n] : pair_points) pairs.emplace_back(-n, k);
+        for (const auto& [k, ps] : pair_points) pairs.emplace_back(-ps.points, k);
         std::sort(pairs.begin(), pairs.end());
-        std::cout << "  " << vname << ": largest cross-part joins (points of the smaller face):\n";
-        for (std::size_t k = 0; k < pairs.size() && k < 6; ++k)
+        std::cout << "  " << vname
+                  << ": largest cross-part joins (points of the smaller face; the largest join's "
+                     "exact and fused offset, mm):\n";
+        for (std::size_t k = 0; k < pairs.size() && k < 6; ++k) {
+          const PairSum& ps = pair_points.at(pairs[k].second);
           std::cout << "    " << -pairs[k].first << "  " << name.at(pairs[k].second.first) << " + "
-                    << name.at(pairs[k].second.second) << "\n";
+                    << name.at(pairs[k].second.second) << "  exact "
+                    << (ps.exact < 0 ? std::string("(no exact contact)")
+                                     : std::to_string(1000 * ps.exact))
+                    << " fused " << 1000 * ps.fused << "\n";
+        }
       }
       // Cross-part joins of the geometric version that the sensor 5 mm version does not make.
       {
