@@ -118,7 +118,7 @@ TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
       if (custom) continue;
       // Regression floors, per scene 0.01 below the measured pure-point share (session 5: office
       // 0.970, 0.968, 0.974; home 0.928, 0.954, 0.894: target 0.95) and UE (<= 0.047); segment
-      // counts measured 46-134 (target 30-120; home 1 is above it).
+      // counts measured 47-138 (target 30-120; home 1 is above it).
       const bool office = std::string(kind) == "office";
       const double measured[2][3] = {{0.970, 0.968, 0.974}, {0.928, 0.954, 0.894}};
       EXPECT_GE(q.pure_point_fraction, measured[office ? 0 : 1][seed - 1] - 0.01)
