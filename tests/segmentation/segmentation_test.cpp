@@ -455,6 +455,37 @@ TEST(VoxelSegmentation, LeftoverMergeJoinsSmallSegmentsOfTheSameColour) {
   EXPECT_EQ(ratio.segment, off.segment);
 }
 
+/// Two layers of one 60 cm x 60 cm floor, 2 cm apart (z = 0 and z = 0.02, points every 5 mm),
+/// seen from 1.5 m above: what the registration error makes of one surface seen by two views.
+TEST(VoxelSegmentation, LayerMergeJoinsOverlappingLayersOfOneSurface) {
+  Scene s;
+  s.sensor_origin = Eigen::Vector3d(0.3, 0.3, 1.5);
+  for (float z : {0.0f, 0.02f})
+    for (int i = 0; i < 120; ++i)
+      for (int j = 0; j < 120; ++j)
+        s.xyz.emplace_back(0.0025f + 0.005f * i, 0.0025f + 0.005f * j, z);
+  const std::size_t lower = 0, upper = s.size() - 1;
+  SegmentationParams prm = SegmentationParams::fused_scene();
+  // Off: the 2 cm step is above tau (1.05 cm at 1.5 m) and the merge pass's tau / 2, so the
+  // layers stay two segments.
+  prm.voxel_layer_overlap = 0.0;
+  const Segmentation off = segment_scene(s, prm);
+  check_coverage(s, off);
+  EXPECT_NE(off.segment[lower], off.segment[upper]);
+  EXPECT_EQ(off.num_segments, 2);
+  // On (the default): every voxel of one layer touches the other, so they merge.
+  prm.voxel_layer_overlap = SegmentationParams{}.voxel_layer_overlap;
+  const Segmentation on = segment_scene(s, prm);
+  check_coverage(s, on);
+  EXPECT_EQ(on.segment[lower], on.segment[upper]);
+  EXPECT_EQ(on.num_segments, 1);
+  // Not when the layers are 2.9 cm apart (still adjacent voxels, but above 2.5 tau = 2.6 cm): a
+  // board on a wall, not a layer.
+  for (std::size_t p = s.size() / 2; p < s.size(); ++p) s.xyz[p].z() = 0.029f;
+  const Segmentation far = segment_scene(s, prm);
+  EXPECT_NE(far.segment[lower], far.segment[upper]);
+}
+
 TEST(VoxelSegmentation, BadParameters) {
   const Scene s = small_fused();
   SegmentationParams prm = SegmentationParams::fused_scene();
