@@ -486,6 +486,38 @@ TEST(VoxelSegmentation, LayerMergeJoinsOverlappingLayersOfOneSurface) {
   EXPECT_NE(far.segment[lower], far.segment[upper]);
 }
 
+/// A 1 m x 1 m grey floor (points every 5 mm) with a 15 cm x 15 cm patch, aligned to the voxels,
+/// 8 mm higher and 25 grey levels brighter, seen from 1.3 m above: the growth stops at the colour
+/// step, the merge pass at the height step (above tau / 2; tau = 9.4 mm at 1.3 m), the leftover
+/// merge's cap of 1/50 at its size (900 points, 40,000 in the floor); only the surface rule joins
+/// it.
+TEST(VoxelSegmentation, SurfaceRuleJoinsALeftoverThatContinuesTheSurface) {
+  Scene s;
+  s.sensor_origin = Eigen::Vector3d(0.5, 0.5, 1.3);
+  std::size_t patch = 0;
+  for (int i = 0; i < 200; ++i)
+    for (int j = 0; j < 200; ++j) {
+      const bool in = i >= 90 && i < 120 && j >= 90 && j < 120;
+      if (in) patch = s.xyz.size();
+      s.xyz.emplace_back(0.0025f + 0.005f * i, 0.0025f + 0.005f * j, in ? 0.008f : 0.0f);
+      const std::uint8_t g = in ? 145 : 120;
+      s.rgb.push_back(Rgb{g, g, g});
+    }
+  SegmentationParams prm = SegmentationParams::fused_scene();
+  const Segmentation off = segment_scene(s, prm);  // the default: off
+  check_coverage(s, off);
+  ASSERT_NE(off.segment[patch], off.segment[0]);
+  EXPECT_EQ(off.segment_size[static_cast<std::size_t>(off.segment[patch])], 900);
+  prm.voxel_leftover_surface_ratio = 10.0;
+  const Segmentation on = segment_scene(s, prm);
+  check_coverage(s, on);
+  EXPECT_EQ(on.segment[patch], on.segment[0]);
+  EXPECT_EQ(on.num_segments, off.num_segments - 1);
+  // Not when the floor is less than 10 times the patch.
+  prm.voxel_leftover_surface_ratio = 50.0;
+  EXPECT_NE(segment_scene(s, prm).segment[patch], on.segment[0]);
+}
+
 TEST(VoxelSegmentation, BadParameters) {
   const Scene s = small_fused();
   SegmentationParams prm = SegmentationParams::fused_scene();
