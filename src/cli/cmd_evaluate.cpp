@@ -113,6 +113,15 @@ void add_common(CLI::App* cmd, CommonOptions& o) {
                 "with --stack-gbt: the log-probabilities enter the MRF as real values, unbinned");
   cmd->add_flag("--stack-gbt-only", p.stack_boosted_only,
                 "with --stack-gbt: the MRF's node inputs are the stacked scores only");
+  cmd->add_flag("--stack-context", p.stack_context,
+                "stacked context (implies --stack-gbt with an MRF variant; with --variant\n"
+                "node_only --node-model gbt the context-aware classifier alone): a level-2\n"
+                "boosted-tree model on the node features, its level-1 scores and its graph\n"
+                "neighbours' level-1 class probabilities (mean, max, count; evaluate only)");
+  cmd->add_option("--context-vertical-feature", p.context_vertical_feature,
+                  "with --stack-context: the raw edge feature holding the signed vertical\n"
+                  "displacement (home: 37, the paper's E4); the neighbour aggregates are also\n"
+                  "split into neighbours above and below (default -1: no split)");
   cmd->add_option("--gbt-depth-grid", p.boosted.depth_grid,
                   "boosted trees: depths tried by the inner cross-validation (default 2 4)");
   cmd->add_option(
@@ -190,6 +199,8 @@ void run_evaluate(const CommonOptions& o, bool json) {
   out["stack_gbt"] = p.stack_boosted;
   out["stack_gbt_real"] = p.stack_boosted_real;
   out["stack_gbt_only"] = p.stack_boosted_only;
+  out["stack_context"] = p.stack_context;
+  out["context_vertical_feature"] = p.context_vertical_feature;
   out["features"] = p.features;
   out["label_space"] = attr ? "attributes" : "classes";
   out["folds"] = static_cast<int>(r.folds.size());
@@ -247,6 +258,12 @@ void run_evaluate(const CommonOptions& o, bool json) {
       fold_list.back()["boosted"] = {
           {"depth", f.boosted_depth}, {"rounds", f.boosted_rounds}, {"inner_cv", bs}};
     }
+    if (f.context_depth > 0) {
+      nlohmann::json cs2 = nlohmann::json::array();
+      for (const auto& c : f.context_scores) cs2.push_back({c[0], c[1], c[2]});
+      fold_list.back()["context"] = {
+          {"depth", f.context_depth}, {"rounds", f.context_rounds}, {"inner_cv", cs2}};
+    }
   }
   out["fold_details"] = fold_list;
   if (json) {
@@ -290,8 +307,9 @@ const Registration kTrain{
       cmd->callback([=] {
         ExperimentParams p = checked_params(*o);
         if (p.variant == "max_class") throw InvalidArgument("max_class is not a trainable model");
-        if (p.node_model != "mrf" || p.stack_boosted)
-          throw InvalidArgument("--node-model gbt and --stack-gbt are evaluate options");
+        if (p.node_model != "mrf" || p.stack_boosted || p.stack_context)
+          throw InvalidArgument(
+              "--node-model gbt, --stack-gbt and --stack-context are evaluate options");
         if (p.average_candidate || p.final_model != "selected")
           throw InvalidArgument(
               "--average-candidate and --final-model average are evaluate options");

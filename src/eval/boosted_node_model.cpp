@@ -92,9 +92,16 @@ NodeRows node_rows(const SegmentDataset& dataset, const std::vector<int>& scenes
 void check_boosted_options(const ExperimentParams& params) {
   if (params.node_model != "mrf" && params.node_model != "gbt")
     throw InvalidArgument("node model must be mrf or gbt, got '" + params.node_model + "'");
-  if ((params.stack_boosted_real || params.stack_boosted_only) && !params.stack_boosted)
+  // Stacked context on an MRF variant implies stacking.
+  const bool stacking =
+      params.stack_boosted || (params.stack_context && params.node_model == "mrf");
+  if ((params.stack_boosted_real || params.stack_boosted_only) && !stacking)
     throw InvalidArgument("stack_boosted_real and stack_boosted_only need stack_boosted");
-  const bool used = params.node_model == "gbt" || params.stack_boosted;
+  if (params.context_vertical_feature < -1 ||
+      (params.context_vertical_feature >= 0 && !params.stack_context))
+    throw InvalidArgument("context vertical feature must be -1 or, with stack_context, >= 0; got " +
+                          std::to_string(params.context_vertical_feature));
+  const bool used = params.node_model == "gbt" || stacking;
   if (!used) return;
   if (params.label_space != LabelSpace::classes)
     throw InvalidArgument("the boosted-tree node model labels classes, not attributes");
@@ -103,11 +110,11 @@ void check_boosted_options(const ExperimentParams& params) {
                           "'); stack it into a context model with stack_boosted");
   if (params.node_model == "gbt" && params.stack_boosted)
     throw InvalidArgument("node model gbt and stack_boosted exclude each other");
-  if (params.stack_boosted && params.variant == "max_class")
+  if (stacking && params.variant == "max_class")
     throw InvalidArgument("max_class has no node features to stack");
-  if (params.stack_boosted && !params.rebin_nodes)
+  if (stacking && !params.rebin_nodes)
     throw InvalidArgument("stacked scores are binned per fold: given binning cannot be used");
-  if (params.stack_boosted && params.features != "all")
+  if (stacking && params.features != "all")
     throw InvalidArgument("stacking extends all node features (features 'all'), got '" +
                           params.features + "'");
   const BoostedNodeParams& b = params.boosted;
@@ -130,23 +137,59 @@ BoostedTrees fit_boosted_node_model(const SegmentDataset& dataset, const std::ve
                            tree_params(params, max_depth, rounds));
 }
 
-BoostedSelection select_boosted_trees(const SegmentDataset& dataset, const std::vector<int>& train,
-                                      const ExperimentParams& params) {
-  check_boosted_options(params);
-  const BoostedNodeParams& b = params.boosted;
-  const int n = static_cast<int>(train.size());
-  const int k = std::min(b.inner_folds, n);
+namespace {
+
+// Per scene: every node's inputs (rows) and labels (-1: not in the classes).
+struct SceneRows {
+  std::vector<Eigen::MatrixXd> x;
+  std::vector<std::vector<int>> labels;
+};
+
+SceneRows scene_rows_of(const SegmentDataset& dataset, const std::vector<int>& scenes,
+                        const ExperimentParams& params) {
+  SceneRows out;
+  for (int s : scenes) {
+    NodeRows r = node_rows(dataset, {s}, params, false);
+    out.x.push_back(std::move(r.x));
+    out.labels.push_back(std::move(r.labels));
+  }
+  return out;
+}
+
+// The trees fitted on the labelled rows of the scenes `which` (indices into rows), in order.
+BoostedTrees fit_on_rows(const SceneRows& rows, const std::vector<int>& which, int K,
+                         const ExperimentParams& params, int max_depth, int rounds) {
+  long n = 0;
+  for (int s : which)
+    for (int l : rows.labels[static_cast<std::size_t>(s)]) n += l >= 0;
+  const Eigen::Index cols = rows.x[static_cast<std::size_t>(which.at(0))].cols();
+  Eigen::MatrixXd x(n, cols);
+  std::vector<int> labels;
+  Eigen::Index r = 0;
+  for (int s : which) {
+    const Eigen::MatrixXd& xs = rows.x[static_cast<std::size_t>(s)];
+    const std::vector<int>& ls = rows.labels[static_cast<std::size_t>(s)];
+    for (Eigen::Index i = 0; i < xs.rows(); ++i) {
+      if (ls[static_cast<std::size_t>(i)] < 0) continue;
+      x.row(r++) = xs.row(i);
+      labels.push_back(ls[static_cast<std::size_t>(i)]);
+    }
+  }
+  return fit_boosted_trees(x, labels, K, tree_params(params, max_depth, rounds));
+}
+
+// The inner K-fold selection over depth_grid x rounds_grid on the scenes of `rows`.
+BoostedSelection select_on_rows(const SceneRows& rows, int K, const ExperimentParams& params,
+                                const std::vector<int>& depth_grid, std::vector<int> rounds,
+                                const char* level) {
+  const int n = static_cast<int>(rows.x.size());
+  const int k = std::min(params.boosted.inner_folds, n);
   if (k < 2) throw InvalidArgument("boosted trees: inner cross-validation needs 2 training scenes");
-  const int K = dataset.label_set.size();
-  std::vector<int> rounds = b.rounds_grid;
   std::sort(rounds.begin(), rounds.end());
   rounds.erase(std::unique(rounds.begin(), rounds.end()), rounds.end());
-  const int D = static_cast<int>(b.depth_grid.size()), R = static_cast<int>(rounds.size());
-  // Every scene's rows (all nodes, labelled or not) and, per (depth, inner fold), the inner
-  // model's log-probabilities at every staged round count for the held-out scenes.
-  std::vector<NodeRows> scene_rows;
-  for (int s : train) scene_rows.push_back(node_rows(dataset, {s}, params, false));
-  // oof[(d * R + r) * n + scene]
+  const int D = static_cast<int>(depth_grid.size()), R = static_cast<int>(rounds.size());
+  // Per (depth, inner fold) the inner model's log-probabilities at every staged round count for
+  // the held-out scenes: oof[(d * R + r) * n + scene].
   std::vector<Eigen::MatrixXd> oof(static_cast<std::size_t>(D * R * n));
   const int threads = std::max(1, params.train.threads);
   run_jobs(D * k, threads, [&](int job) {
@@ -154,14 +197,12 @@ BoostedSelection select_boosted_trees(const SegmentDataset& dataset, const std::
     std::vector<int> inner_train, held;
     for (int s = 0; s < n; ++s)
       (s >= f * n / k && s < (f + 1) * n / k ? held : inner_train).push_back(s);
-    std::vector<int> scenes;
-    for (int s : inner_train) scenes.push_back(train[static_cast<std::size_t>(s)]);
-    const BoostedTrees model = fit_boosted_node_model(
-        dataset, scenes, params, b.depth_grid[static_cast<std::size_t>(d)], rounds.back());
+    const BoostedTrees model = fit_on_rows(rows, inner_train, K, params,
+                                           depth_grid[static_cast<std::size_t>(d)], rounds.back());
     for (int s : held)
       for (int r = 0; r < R; ++r)
         oof[static_cast<std::size_t>((d * R + r) * n + s)] = model.predict_log_proba(
-            scene_rows[static_cast<std::size_t>(s)].x, rounds[static_cast<std::size_t>(r)]);
+            rows.x[static_cast<std::size_t>(s)], rounds[static_cast<std::size_t>(r)]);
   });
   BoostedSelection out;
   double best = -1.0;
@@ -171,7 +212,7 @@ BoostedSelection select_boosted_trees(const SegmentDataset& dataset, const std::
       long correct = 0, total = 0;
       for (int s = 0; s < n; ++s) {
         const Eigen::MatrixXd& lp = oof[static_cast<std::size_t>((d * R + r) * n + s)];
-        const std::vector<int>& labels = scene_rows[static_cast<std::size_t>(s)].labels;
+        const std::vector<int>& labels = rows.labels[static_cast<std::size_t>(s)];
         for (Eigen::Index i = 0; i < lp.rows(); ++i) {
           if (labels[static_cast<std::size_t>(i)] < 0) continue;
           Eigen::Index arg = 0;
@@ -181,13 +222,13 @@ BoostedSelection select_boosted_trees(const SegmentDataset& dataset, const std::
         }
       }
       BoostedSelection::Candidate c;
-      c.max_depth = b.depth_grid[static_cast<std::size_t>(d)];
+      c.max_depth = depth_grid[static_cast<std::size_t>(d)];
       c.rounds = rounds[static_cast<std::size_t>(r)];
       c.accuracy = total ? static_cast<double>(correct) / static_cast<double>(total) : 0.0;
       out.candidates.push_back(c);
-      if (params.train.progress)
-        std::fprintf(stderr, "boosted trees depth %d rounds %d inner-CV accuracy %.4f\n",
-                     c.max_depth, c.rounds, c.accuracy);
+      if (params.train.progress && D * R > 1)
+        std::fprintf(stderr, "boosted trees (%s) depth %d rounds %d inner-CV accuracy %.4f\n",
+                     level, c.max_depth, c.rounds, c.accuracy);
       if (c.accuracy > best + 1e-12) {
         best = c.accuracy;
         best_g = d * R + r;
@@ -199,6 +240,94 @@ BoostedSelection select_boosted_trees(const SegmentDataset& dataset, const std::
     Eigen::MatrixXd lp = std::move(oof[static_cast<std::size_t>(best_g * n + s)]);
     if (lp.cols() != K) throw InvalidArgument("boosted trees: inner model has the wrong classes");
     out.out_of_fold_log_proba.push_back(std::move(lp));
+  }
+  return out;
+}
+
+}  // namespace
+
+BoostedSelection select_boosted_trees(const SegmentDataset& dataset, const std::vector<int>& train,
+                                      const ExperimentParams& params) {
+  check_boosted_options(params);
+  if (train.size() < 2)
+    throw InvalidArgument("boosted trees: inner cross-validation needs 2 training scenes");
+  return select_on_rows(scene_rows_of(dataset, train, params), dataset.label_set.size(), params,
+                        params.boosted.depth_grid, params.boosted.rounds_grid, "level 1");
+}
+
+Eigen::MatrixXd context_features(const SegmentScene& scene, const Eigen::MatrixXd& x,
+                                 const Eigen::MatrixXd& level1_log_proba, int vertical_feature,
+                                 int bins) {
+  const int N = scene.num_nodes();
+  const auto K = level1_log_proba.cols();
+  if (x.rows() != N || level1_log_proba.rows() != N)
+    throw InvalidArgument("context features: " + std::to_string(x.rows()) + " feature rows and " +
+                              std::to_string(level1_log_proba.rows()) + " score rows for " +
+                              std::to_string(N) + " nodes",
+                          scene.name);
+  const bool vertical = vertical_feature >= 0;
+  if (vertical && (bins < 1 || scene.edge_features.rows() != scene.num_edges() ||
+                   (vertical_feature + 1) * bins > scene.edge_features.cols()))
+    throw InvalidArgument("context features: vertical edge feature " +
+                              std::to_string(vertical_feature) + " (x " + std::to_string(bins) +
+                              " bins) is not among the scene's " +
+                              std::to_string(scene.edge_features.cols()) + " edge columns",
+                          scene.name);
+  // Per node its neighbours and, with the vertical split, where each one lies: +1 above,
+  // -1 below, 0 same height. An edge (i, j) listed in the scene decides for i; the reverse
+  // direction only when (i, j) itself is absent.
+  std::vector<std::vector<std::pair<int, int>>> nb(static_cast<std::size_t>(N));
+  std::vector<std::vector<bool>> direct(static_cast<std::size_t>(N));
+  auto side = [&](int e, bool reverse) {
+    if (!vertical) return 0;
+    int count = 0;
+    for (int b = 0; b < bins; ++b)
+      count += scene.edge_features(e, vertical_feature * bins + b) > 0.5 ? 1 : 0;
+    if (reverse) count = bins - count;
+    return 2 * count > bins ? 1 : (2 * count < bins ? -1 : 0);
+  };
+  auto add = [&](int i, int j, int where, bool is_direct) {
+    auto& list = nb[static_cast<std::size_t>(i)];
+    auto& dir = direct[static_cast<std::size_t>(i)];
+    for (std::size_t t = 0; t < list.size(); ++t)
+      if (list[t].first == j) {
+        if (is_direct && !dir[t]) {
+          list[t].second = where;
+          dir[t] = true;
+        }
+        return;
+      }
+    list.emplace_back(j, where);
+    dir.push_back(is_direct);
+  };
+  for (int e = 0; e < scene.num_edges(); ++e) {
+    const Edge& edge = scene.edges[static_cast<std::size_t>(e)];
+    if (edge.i == edge.j) continue;
+    add(edge.i, edge.j, side(e, false), true);
+    add(edge.j, edge.i, side(e, true), false);
+  }
+  const Eigen::MatrixXd p = level1_log_proba.array().exp();
+  const int groups = vertical ? 3 : 1;  // all neighbours, above, below
+  const Eigen::Index F = x.cols(), agg = 2 * K + 1;
+  Eigen::MatrixXd out = Eigen::MatrixXd::Zero(N, F + K + groups * agg);
+  out.leftCols(F) = x;
+  out.middleCols(F, K) = level1_log_proba;
+  for (int i = 0; i < N; ++i) {
+    for (int g = 0; g < groups; ++g) {
+      const Eigen::Index base = F + K + g * agg;
+      Eigen::RowVectorXd sum = Eigen::RowVectorXd::Zero(K), mx = Eigen::RowVectorXd::Zero(K);
+      int count = 0;
+      for (const auto& [j, where] : nb[static_cast<std::size_t>(i)]) {
+        if (g == 1 && where != 1) continue;
+        if (g == 2 && where != -1) continue;
+        sum += p.row(j);
+        mx = mx.cwiseMax(p.row(j));
+        ++count;
+      }
+      if (count > 0) out.block(i, base, 1, K) = sum / count;
+      out.block(i, base + K, 1, K) = mx;
+      out(i, base + 2 * K) = count;
+    }
   }
   return out;
 }
@@ -236,35 +365,117 @@ void append_scores(const SegmentDataset& dataset, SegmentScene& scene,
 
 }  // namespace
 
+StackedScores stacked_scores(const SegmentDataset& dataset, const std::vector<int>& train,
+                             const std::vector<int>& test, const ExperimentParams& params,
+                             const StackChoice* fixed) {
+  check_boosted_options(params);
+  if (train.size() < 2)
+    throw InvalidArgument("boosted trees: inner cross-validation needs 2 training scenes");
+  const int K = dataset.label_set.size();
+  const BoostedNodeParams& b = params.boosted;
+  StackedScores out;
+  const SceneRows rows = scene_rows_of(dataset, train, params);
+  std::vector<int> all(train.size());
+  for (std::size_t t = 0; t < train.size(); ++t) all[t] = static_cast<int>(t);
+  // Level 1: the selection (or the fixed choice, one candidate) gives the out-of-fold scores.
+  out.level1 = fixed ? select_on_rows(rows, K, params, {fixed->depth}, {fixed->rounds}, "level 1")
+                     : select_on_rows(rows, K, params, b.depth_grid, b.rounds_grid, "level 1");
+  out.choice.depth = out.level1.max_depth;
+  out.choice.rounds = out.level1.rounds;
+  const BoostedTrees model1 =
+      fit_on_rows(rows, all, K, params, out.choice.depth, out.choice.rounds);
+  std::vector<Eigen::MatrixXd> test_x;
+  for (int s : test) {
+    NodeRows r = node_rows(dataset, {s}, params, false);
+    out.test.push_back(model1.predict_log_proba(r.x));
+    test_x.push_back(std::move(r.x));
+  }
+  if (!params.stack_context) {
+    out.train = std::move(out.level1.out_of_fold_log_proba);
+    out.level1.out_of_fold_log_proba.clear();
+    return out;
+  }
+  // Level 2: the node's features, its level-1 scores and its neighbours' (out of fold on the
+  // training scenes, from level 1's full model on the test scenes).
+  const int vf = params.context_vertical_feature, bins = dataset.bins_per_feature;
+  SceneRows ctx;
+  for (std::size_t t = 0; t < train.size(); ++t) {
+    ctx.x.push_back(context_features(dataset.scenes[static_cast<std::size_t>(train[t])], rows.x[t],
+                                     out.level1.out_of_fold_log_proba[t], vf, bins));
+    ctx.labels.push_back(rows.labels[t]);
+  }
+  out.level2 = fixed ? select_on_rows(ctx, K, params, {fixed->context_depth},
+                                      {fixed->context_rounds}, "level 2")
+                     : select_on_rows(ctx, K, params, b.depth_grid, b.rounds_grid, "level 2");
+  out.choice.context_depth = out.level2.max_depth;
+  out.choice.context_rounds = out.level2.rounds;
+  const BoostedTrees model2 =
+      fit_on_rows(ctx, all, K, params, out.choice.context_depth, out.choice.context_rounds);
+  for (std::size_t t = 0; t < test.size(); ++t)
+    out.test[t] = model2.predict_log_proba(context_features(
+        dataset.scenes[static_cast<std::size_t>(test[t])], test_x[t], out.test[t], vf, bins));
+  out.train = std::move(out.level2.out_of_fold_log_proba);
+  out.level2.out_of_fold_log_proba.clear();
+  return out;
+}
+
+namespace {
+
+void record_context(const StackedScores& st, FoldReport* report) {
+  if (!report) return;
+  record(st.level1, report);
+  report->boosted_depth = st.choice.depth;
+  report->boosted_rounds = st.choice.rounds;
+  if (st.choice.context_depth == 0) return;
+  report->context_depth = st.choice.context_depth;
+  report->context_rounds = st.choice.context_rounds;
+  report->context_scores.clear();
+  for (const auto& c : st.level2.candidates)
+    report->context_scores.push_back(
+        {static_cast<double>(c.max_depth), static_cast<double>(c.rounds), c.accuracy});
+}
+
+}  // namespace
+
 SegmentDataset stack_boosted_scores(const SegmentDataset& dataset, const Fold& fold,
-                                    const ExperimentParams& params, FoldReport* report) {
-  const BoostedSelection sel = select_boosted_trees(dataset, fold.train, params);
-  record(sel, report);
-  const BoostedTrees model =
-      fit_boosted_node_model(dataset, fold.train, params, sel.max_depth, sel.rounds);
+                                    const ExperimentParams& params, FoldReport* report,
+                                    const StackChoice* fixed) {
+  const StackedScores st = stacked_scores(dataset, fold.train, fold.test, params, fixed);
+  record_context(st, report);
   SegmentDataset out = dataset;
   for (std::size_t t = 0; t < fold.train.size(); ++t)
-    append_scores(dataset, out.scenes[static_cast<std::size_t>(fold.train[t])],
-                  sel.out_of_fold_log_proba[t], params.stack_boosted_real);
-  for (int s : fold.test) {
-    const NodeRows rows = node_rows(dataset, {s}, params, false);
-    append_scores(dataset, out.scenes[static_cast<std::size_t>(s)], model.predict_log_proba(rows.x),
+    append_scores(dataset, out.scenes[static_cast<std::size_t>(fold.train[t])], st.train[t],
                   params.stack_boosted_real);
-  }
-  // Scenes in neither part get the prior scores (zero rounds) so every scene has the same
-  // columns; no fold of the experiments leaves a scene out.
+  for (std::size_t t = 0; t < fold.test.size(); ++t)
+    append_scores(dataset, out.scenes[static_cast<std::size_t>(fold.test[t])], st.test[t],
+                  params.stack_boosted_real);
+  // Scenes in neither part (the outer test scenes, in the nested inner splits of the C
+  // selection) get the prior scores of the training labels (a zero-round model) so every scene
+  // has the same columns; their values never enter a fit or a score.
   std::vector<bool> done(dataset.scenes.size(), false);
   for (int s : fold.train) done[static_cast<std::size_t>(s)] = true;
   for (int s : fold.test) done[static_cast<std::size_t>(s)] = true;
+  const int K = dataset.label_set.size();
+  Eigen::RowVectorXd prior = Eigen::RowVectorXd::Zero(K);
+  {
+    std::vector<double> count(static_cast<std::size_t>(K), 1.0);  // smoothed class frequencies
+    double total = K;
+    for (int s : fold.train)
+      for (int l : dataset.scenes[static_cast<std::size_t>(s)].labels)
+        if (l >= 0) {
+          count[static_cast<std::size_t>(l)] += 1.0;
+          total += 1.0;
+        }
+    for (int k = 0; k < K; ++k) prior(k) = std::log(count[static_cast<std::size_t>(k)] / total);
+  }
   for (std::size_t s = 0; s < dataset.scenes.size(); ++s)
     if (!done[s]) {
-      const NodeRows rows = node_rows(dataset, {static_cast<int>(s)}, params, false);
-      append_scores(dataset, out.scenes[s], model.predict_log_proba(rows.x, 0),
-                    params.stack_boosted_real);
+      const Eigen::MatrixXd scores = prior.replicate(dataset.scenes[s].num_nodes(), 1);
+      append_scores(dataset, out.scenes[s], scores, params.stack_boosted_real);
     }
-  const int K = dataset.label_set.size();
+  const std::string prefix = params.stack_context ? "context_log_p_" : "boosted_log_p_";
   for (int k = 0; k < K; ++k)
-    out.node_feature_names.push_back("boosted_log_p_" +
+    out.node_feature_names.push_back(prefix +
                                      (k < static_cast<int>(dataset.label_set.names.size())
                                           ? dataset.label_set.names[static_cast<std::size_t>(k)]
                                           : std::to_string(k)));
@@ -275,6 +486,38 @@ FoldReport run_boosted_node_fold(const SegmentDataset& dataset, const Fold& fold
                                  const ExperimentParams& params) {
   FoldReport fr;
   const auto start = std::chrono::steady_clock::now();
+  if (params.stack_context) {
+    // The context-aware node-only classifier: the argmax of level 2's scores.
+    const StackedScores st = stacked_scores(dataset, fold.train, fold.test, params);
+    record_context(st, &fr);
+    fr.train_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    fr.fit_seconds = fr.train_seconds;  // the fits and the test scores are not timed apart
+    fr.iterations = st.choice.context_rounds;
+    fr.converged = true;
+    std::vector<int> truth, pred;
+    for (std::size_t t = 0; t < fold.test.size(); ++t) {
+      const SegmentScene& scene = dataset.scenes[static_cast<std::size_t>(fold.test[t])];
+      for (int i = 0; i < scene.num_nodes(); ++i) {
+        const int l = scene.labels[static_cast<std::size_t>(i)];
+        if (l < 0) continue;
+        Eigen::Index arg = 0;
+        st.test[t].row(i).maxCoeff(&arg);
+        truth.push_back(l);
+        pred.push_back(static_cast<int>(arg));
+      }
+      fr.inference_ms.push_back(0.0);
+      ++fr.scenes;
+      ++fr.optimal;
+    }
+    fr.metrics = compute_metrics(truth, pred, dataset.label_set.size());
+    fr.metrics_qpbo = fr.metrics;
+    if (params.train.progress)
+      std::fprintf(stderr, "stacked context fold: level 1 %d x %d, level 2 %d x %d, micro %.2f\n",
+                   st.choice.depth, st.choice.rounds, st.choice.context_depth,
+                   st.choice.context_rounds, fr.metrics.micro_precision);
+    return fr;
+  }
   const BoostedSelection sel = select_boosted_trees(dataset, fold.train, params);
   record(sel, &fr);
   const auto fit_start = std::chrono::steady_clock::now();

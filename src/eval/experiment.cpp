@@ -336,8 +336,9 @@ std::vector<Fold> inner_splits(const std::vector<int>& train, int k, int repeats
   return out;
 }
 
-Selection select_hyperparameters(const SegmentDataset& dataset, const std::vector<int>& train,
-                                 const ExperimentParams& params) {
+Selection select_hyperparameters(const SegmentDataset& outer_dataset, const std::vector<int>& train,
+                                 const ExperimentParams& params,
+                                 const std::function<SegmentDataset(const Fold&)>& split_dataset) {
   std::vector<double> Cs = params.C > 0.0 ? std::vector<double>{params.C} : params.C_grid;
   if (Cs.empty()) throw InvalidArgument("empty C grid");
   // 0 stands for params.node_bins (no grid); a one-value grid is that binning without a choice.
@@ -356,6 +357,13 @@ Selection select_hyperparameters(const SegmentDataset& dataset, const std::vecto
   if (G == 1 || k < 2) return out;
   const std::vector<Fold> splits = inner_splits(train, k, params.inner_repeats);
   const int S = static_cast<int>(splits.size());
+  // Nested stacking: every split gets its own dataset, built from its training scenes only.
+  std::vector<SegmentDataset> split_datasets;
+  if (split_dataset)
+    for (const Fold& split : splits) split_datasets.push_back(split_dataset(split));
+  auto data_of = [&](int split) -> const SegmentDataset& {
+    return split_dataset ? split_datasets[static_cast<std::size_t>(split)] : outer_dataset;
+  };
   // Inner inference: the test-time solver's optimum (exact for mip and exact: both return the
   // one-label MAP), or QPBO-rounded when the test folds use QPBO.
   const std::string method = params.inference == "qpbo" ? "qpbo" : "exact";
@@ -407,10 +415,11 @@ Selection select_hyperparameters(const SegmentDataset& dataset, const std::vecto
         BcfwState next;
         ExperimentParams q = p;
         if (!first && params.path_passes > 0) q.passes = params.path_passes;
-        const Model model = train_on(dataset, split.train, q, Cs[static_cast<std::size_t>(ci)],
-                                     nullptr, first ? nullptr : &state, &next);
+        const Model model =
+            train_on(data_of(job % S), split.train, q, Cs[static_cast<std::size_t>(ci)], nullptr,
+                     first ? nullptr : &state, &next);
         counts[static_cast<std::size_t>(g * S + job % S)] =
-            count_correct(model, dataset, split.test, q, method);
+            count_correct(model, data_of(job % S), split.test, q, method);
         keep(g, job % S, model);
         state = std::move(next);
         first = false;
@@ -422,8 +431,9 @@ Selection select_hyperparameters(const SegmentDataset& dataset, const std::vecto
       const Fold& split = splits[static_cast<std::size_t>(job % S)];
       ExperimentParams p = inner;
       if (c.node_bins > 0) p.node_bins = {c.node_bins};
-      const Model model = train_on(dataset, split.train, p, c.C);
-      counts[static_cast<std::size_t>(job)] = count_correct(model, dataset, split.test, p, method);
+      const Model model = train_on(data_of(job % S), split.train, p, c.C);
+      counts[static_cast<std::size_t>(job)] =
+          count_correct(model, data_of(job % S), split.test, p, method);
       keep(job / S, job % S, model);
     });
   if (with_average)
@@ -438,8 +448,8 @@ Selection select_hyperparameters(const SegmentDataset& dataset, const std::vecto
       model.w /= static_cast<double>(Cs.size());
       ExperimentParams p = inner;
       if (bins[static_cast<std::size_t>(b)] > 0) p.node_bins = {bins[static_cast<std::size_t>(b)]};
-      counts[static_cast<std::size_t>((G + b) * S + split)] =
-          count_correct(model, dataset, splits[static_cast<std::size_t>(split)].test, p, method);
+      counts[static_cast<std::size_t>((G + b) * S + split)] = count_correct(
+          model, data_of(split), splits[static_cast<std::size_t>(split)].test, p, method);
     });
   double best = -1.0;
   for (int g = 0; g < G + A; ++g) {
@@ -513,6 +523,8 @@ ExperimentReport run_experiment(const SegmentDataset& dataset, const ExperimentP
       params.inference == "mip" ? 1 : std::max(1, std::min(params.fold_threads, nfolds));
   ExperimentParams fold_params = params;
   if (fold_threads > 1) fold_params.train.threads = 1;
+  // Stacked context implies stacking for the MRF variants (eval/boosted_node_model.hpp).
+  if (params.stack_context && params.node_model == "mrf") fold_params.stack_boosted = true;
   std::vector<FoldReport> reports(static_cast<std::size_t>(nfolds));
   check_boosted_options(params);
   const SegmentDataset& outer_dataset = dataset;
@@ -550,7 +562,19 @@ ExperimentReport run_experiment(const SegmentDataset& dataset, const ExperimentP
       const bool forced_average = params.final_model == "average" && params.C <= 0.0;
       Selection sel;
       if (!forced_average) {
-        sel = select_hyperparameters(dataset, fold.train, params);
+        // Nested stacking: inside every inner split of the C selection the stacked columns are
+        // recomputed from that split's training scenes alone (out of fold on them; the split's
+        // test scenes scored by the trees of all its training scenes), at the depth and rounds
+        // the outer fold's boosted selection chose.
+        std::function<SegmentDataset(const Fold&)> nested;
+        if (params.stack_boosted) {
+          const StackChoice choice{fr.boosted_depth, fr.boosted_rounds, fr.context_depth,
+                                   fr.context_rounds};
+          nested = [&outer_dataset, &params, choice](const Fold& split) {
+            return stack_boosted_scores(outer_dataset, split, params, nullptr, &choice);
+          };
+        }
+        sel = select_hyperparameters(dataset, fold.train, params, nested);
         for (const auto& c : sel.candidates) {
           fr.c_scores.emplace_back(c.C, c.accuracy);
           fr.c_scores_bins.push_back(c.node_bins);

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <array>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -111,6 +112,16 @@ struct ExperimentParams {
   /// With stack_boosted: the MRF's node inputs are the K stacked scores only (binned, and also
   /// real-valued with stack_boosted_real); the raw node features enter only through the trees.
   bool stack_boosted_only = false;
+  /// Stacked context (Kou & Cohen 2007; implies stack_boosted for MRF variants, and with
+  /// node_model gbt gives the context-aware node-only classifier): a level-2 boosted-tree node
+  /// model on the raw node features, the node's level-1 out-of-fold log-probabilities and the
+  /// mean / max over its graph neighbours of their level-1 class probabilities (and the
+  /// neighbour count); its out-of-fold log-probabilities are the stacked columns.
+  bool stack_context = false;
+  /// >= 0: the raw edge feature (block of bins_per_feature binned columns) holding the signed
+  /// vertical displacement c_iz - c_jz (home: 37, the paper's E4); the neighbour aggregates are
+  /// then also split into neighbours above and below. -1: no split.
+  int context_vertical_feature = -1;
   BoostedNodeParams boosted;
 };
 
@@ -133,6 +144,9 @@ struct FoldReport {
   /// inner-CV accuracy of every candidate as (depth, rounds, accuracy).
   int boosted_depth = 0, boosted_rounds = 0;
   std::vector<std::array<double, 3>> boosted_scores;
+  /// stack_context: the level-2 model's chosen depth and rounds and its inner-CV candidates.
+  int context_depth = 0, context_rounds = 0;
+  std::vector<std::array<double, 3>> context_scores;
 };
 
 struct ExperimentReport {
@@ -194,8 +208,12 @@ std::vector<Fold> inner_splits(const std::vector<int>& train, int k, int repeats
 
 /// Chooses C (from params.C_grid, or params.C when > 0) and, when params.node_bins_grid has
 /// several values, the node binning scale, by inner cross-validation on `train` only.
-Selection select_hyperparameters(const SegmentDataset& dataset, const std::vector<int>& train,
-                                 const ExperimentParams& params);
+/// split_dataset (optional): the dataset each inner split trains and scores on, built from the
+/// split (nested stacking: the stacked columns recomputed from the split's training scenes);
+/// unset, every split uses `dataset`.
+Selection select_hyperparameters(
+    const SegmentDataset& dataset, const std::vector<int>& train, const ExperimentParams& params,
+    const std::function<SegmentDataset(const Fold&)>& split_dataset = {});
 
 /// Chooses C from params.C_grid by inner cross-validation on `train` only (node binning as
 /// params.node_bins).
