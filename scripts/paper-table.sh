@@ -57,6 +57,12 @@ for kind in home office; do
 done
 # shellcheck disable=SC2086
 run home-parsimon-stack-gbt "$data/home" --variant parsimon --folds 4 $edge_args --stack-gbt
+# Beyond the paper (session 5, s5-stack): the context-aware boosted-tree node classifier (stacked
+# context: a level-2 model on the neighbours' level-1 out-of-fold probabilities, split above /
+# below by the vertical edge feature 37; docs/learning.md "Boosted-tree node model"). Home only:
+# office has no edge features.
+# shellcheck disable=SC2086
+run home-node_only-stack-context "$data/home" --variant node_only --features all --folds 4 $gbt_args --stack-context --context-vertical-feature 37
 run office-max_class "$data/office" --variant max_class --folds 4
 for f in all image shape; do
   # shellcheck disable=SC2086
@@ -125,6 +131,14 @@ if h:
         fmt(h, "micro_precision"), fmt(h, "macro_precision"), fmt(h, "macro_recall"),
         h.get("wall_seconds", 0), h["inference"]["method"], h["inference"]["median_ms"],
         h["inference"]["max_ms"], h["qpbo_rounded"]["micro_precision"]))
+h = load("home-node_only-stack-context")
+if h:
+    lines.append("| image+shape+context | node_only, stacked-context boosted trees `--node-model gbt --stack-context --context-vertical-feature 37` (ours, beyond the paper) | - | - | - | %s | %s | %s | %.0f | level 1 / level 2 depth x rounds per fold: %s |" % (
+        fmt(h, "micro_precision"), fmt(h, "macro_precision"), fmt(h, "macro_recall"),
+        h.get("wall_seconds", 0),
+        "/".join("%d x %d, %d x %d" % (f["boosted"]["depth"], f["boosted"]["rounds"],
+                                       f["context"]["depth"], f["context"]["rounds"])
+                 for f in h["fold_details"])))
 section = ["## Learning: the paper's table on the real Cornell data", "",
            "Regenerate: `bash scripts/paper-table.sh` (JSON per row in build/paper-table/). 4 folds:",
            "home = the published folds, office = 4 contiguous groups of 6 scenes. Percent, averaged",
