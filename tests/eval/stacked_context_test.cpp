@@ -9,6 +9,7 @@
 #include "scenelab/core/error.hpp"
 #include "scenelab/eval/boosted_node_model.hpp"
 #include "scenelab/eval/experiment.hpp"
+#include "scenelab/io/cornell.hpp"
 #include "support/synthetic_scenes.hpp"
 
 namespace scenelab {
@@ -268,6 +269,44 @@ TEST(StackedContext, NodeOnlyContextClassifierAndOptions) {
   bad.stack_context = true;
   bad.variant = "max_class";
   EXPECT_THROW(check_boosted_options(bad), InvalidArgument);
+}
+
+// The data fact behind --context-vertical-feature 37 on home (docs/learning.md, "Vertical
+// split"): raw edge feature 37 is antisymmetric (the two directions' indicator counts sum to the
+// bin count) and its count falls as c_iz - c_jz grows (centroid_z: raw node feature 15).
+TEST(StackedContextHome, EdgeFeature37IsTheSignedVerticalDisplacement) {
+  const SegmentDataset ds = read_cornell("../shared/data/cornell/home");
+  const int bins = ds.bins_per_feature, v = 37;
+  ASSERT_EQ(bins, 10);
+  long pairs = 0, antisymmetric = 0, decided = 0, agree = 0;
+  for (const SegmentScene& sc : ds.scenes) {
+    ASSERT_GE(sc.edge_features.cols(), (v + 1) * bins);
+    std::vector<std::vector<int>> count(
+        static_cast<std::size_t>(sc.num_nodes()),
+        std::vector<int>(static_cast<std::size_t>(sc.num_nodes()), -1));
+    for (int e = 0; e < sc.num_edges(); ++e) {
+      int c = 0;
+      for (int b = 0; b < bins; ++b) c += sc.edge_features(e, v * bins + b) > 0.5;
+      const Edge& edge = sc.edges[static_cast<std::size_t>(e)];
+      count[static_cast<std::size_t>(edge.i)][static_cast<std::size_t>(edge.j)] = c;
+      if (2 * c == bins) continue;
+      ++decided;
+      const bool j_above = sc.raw_node_features(edge.j, 15) > sc.raw_node_features(edge.i, 15);
+      agree += j_above == (2 * c > bins);
+    }
+    for (int i = 0; i < sc.num_nodes(); ++i)
+      for (int j = i + 1; j < sc.num_nodes(); ++j) {
+        const int a = count[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)];
+        const int b = count[static_cast<std::size_t>(j)][static_cast<std::size_t>(i)];
+        if (a < 0 || b < 0) continue;
+        ++pairs;
+        antisymmetric += std::abs(a + b - bins) <= 1;
+      }
+  }
+  EXPECT_GT(pairs, 3000);
+  EXPECT_GT(static_cast<double>(antisymmetric) / static_cast<double>(pairs), 0.99);
+  EXPECT_GT(decided, 5000);
+  EXPECT_GT(static_cast<double>(agree) / static_cast<double>(decided), 0.9);
 }
 
 }  // namespace
