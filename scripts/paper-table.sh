@@ -136,9 +136,9 @@ if h:
     lines.append("| image+shape+context | node_only, stacked-context boosted trees `--node-model gbt --stack-context --context-vertical-feature 37` (ours, beyond the paper) | - | - | - | %s | %s | %s | %.0f | level 1 / level 2 depth x rounds per fold: %s |" % (
         fmt(h, "micro_precision"), fmt(h, "macro_precision"), fmt(h, "macro_recall"),
         h.get("wall_seconds", 0),
-        "/".join("%d x %d, %d x %d" % (f["boosted"]["depth"], f["boosted"]["rounds"],
-                                       f["context"]["depth"], f["context"]["rounds"])
-                 for f in h["fold_details"])))
+        "; ".join("%d x %d, %d x %d" % (f["boosted"]["depth"], f["boosted"]["rounds"],
+                                        f["context"]["depth"], f["context"]["rounds"])
+                  for f in h["fold_details"])))
 section = ["## Learning: the paper's table on the real Cornell data", "",
            "Regenerate: `bash scripts/paper-table.sh` (JSON per row in build/paper-table/). 4 folds:",
            "home = the published folds, office = 4 contiguous groups of 6 scenes. Percent, averaged",
