@@ -9,34 +9,15 @@
 #include "scenelab/eval/boosted_node_model.hpp"
 #include "scenelab/eval/experiment.hpp"
 #include "scenelab/model/model_file.hpp"
+#include "stacking_fixture.hpp"
 #include "support/synthetic_scenes.hpp"
 
 namespace scenelab {
 namespace {
 
-SegmentDataset stacking_dataset() {
-  testing::SyntheticParams sp;
-  sp.scenes = 8;
-  sp.nodes = 7;
-  sp.noise = 0.5;
-  return testing::synthetic_dataset(sp);
-}
-
-ExperimentParams stacking_params() {
-  ExperimentParams p;
-  p.variant = "node_only";
-  p.C_grid = {0.1, 10.0};
-  p.inner_folds = 2;
-  p.stack_boosted = true;
-  p.boosted.depth_grid = {1, 2};
-  p.boosted.rounds_grid = {5, 20};
-  p.boosted.inner_folds = 3;
-  return p;
-}
-
 TEST(BoostedStacking, TestScenesDoNotTouchTraining) {
-  const SegmentDataset ds = stacking_dataset();
-  const ExperimentParams p = stacking_params();
+  const SegmentDataset ds = testing::stacking_dataset();
+  const ExperimentParams p = testing::stacking_params();
   const Fold fold = make_folds(ds, 4)[1];
   SegmentDataset changed = ds;
   for (int s : fold.test) {
@@ -82,8 +63,8 @@ TEST(BoostedStacking, TestScenesDoNotTouchTraining) {
 }
 
 TEST(BoostedStacking, TrainingScenesAreScoredOutOfFold) {
-  const SegmentDataset ds = stacking_dataset();
-  ExperimentParams p = stacking_params();
+  const SegmentDataset ds = testing::stacking_dataset();
+  ExperimentParams p = testing::stacking_params();
   p.boosted.depth_grid = {2};  // one candidate: the selection cannot change
   p.boosted.rounds_grid = {20};
   const Fold fold = make_folds(ds, 4)[0];
@@ -105,8 +86,8 @@ TEST(BoostedStacking, TrainingScenesAreScoredOutOfFold) {
 }
 
 TEST(BoostedStacking, RealValuedScoresAreUnbinnedInputsAndDoNotLeak) {
-  const SegmentDataset ds = stacking_dataset();
-  ExperimentParams p = stacking_params();
+  const SegmentDataset ds = testing::stacking_dataset();
+  ExperimentParams p = testing::stacking_params();
   p.stack_boosted_real = true;
   const Fold fold = make_folds(ds, 4)[2];
   SegmentDataset changed = ds;
@@ -148,8 +129,8 @@ TEST(BoostedStacking, RealValuedScoresAreUnbinnedInputsAndDoNotLeak) {
 }
 
 TEST(BoostedNodeModel, NodeOnlyExperimentAndStackedContextModel) {
-  const SegmentDataset ds = stacking_dataset();
-  ExperimentParams p = stacking_params();
+  const SegmentDataset ds = testing::stacking_dataset();
+  ExperimentParams p = testing::stacking_params();
   p.stack_boosted = false;
   p.node_model = "gbt";
   p.max_folds = 2;
@@ -164,7 +145,7 @@ TEST(BoostedNodeModel, NodeOnlyExperimentAndStackedContextModel) {
   }
   EXPECT_GT(r.metrics.micro_precision, 50.0);  // three balanced classes: well above chance
   // A stacked parsimon model runs end to end with the per-fold scores.
-  ExperimentParams q = stacking_params();
+  ExperimentParams q = testing::stacking_params();
   q.variant = "parsimon";
   q.trainer = "bcfw";
   q.passes = 10;
@@ -206,7 +187,7 @@ TEST(BoostedNodeModel, OptionsThatDoNotFitAreRejected) {
   p.boosted.trees.learning_rate = 2.0;
   EXPECT_THROW(check_boosted_options(p), InvalidArgument);
   // A dataset with binned node features only has nothing raw to boost on.
-  SegmentDataset ds = stacking_dataset();
+  SegmentDataset ds = testing::stacking_dataset();
   for (auto& s : ds.scenes) s.raw_node_features.resize(0, 0);
   p.boosted.trees.learning_rate = 0.1;
   EXPECT_THROW(stack_boosted_scores(ds, make_folds(ds, 4)[0], p), InvalidArgument);

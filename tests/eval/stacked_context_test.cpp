@@ -10,30 +10,11 @@
 #include "scenelab/eval/boosted_node_model.hpp"
 #include "scenelab/eval/experiment.hpp"
 #include "scenelab/io/cornell.hpp"
+#include "stacking_fixture.hpp"
 #include "support/synthetic_scenes.hpp"
 
 namespace scenelab {
 namespace {
-
-SegmentDataset small_dataset() {
-  testing::SyntheticParams sp;
-  sp.scenes = 8;
-  sp.nodes = 7;
-  sp.noise = 0.5;
-  return testing::synthetic_dataset(sp);
-}
-
-ExperimentParams small_params() {
-  ExperimentParams p;
-  p.variant = "node_only";
-  p.C_grid = {0.1, 10.0};
-  p.inner_folds = 2;
-  p.stack_boosted = true;
-  p.boosted.depth_grid = {1, 2};
-  p.boosted.rounds_grid = {5, 20};
-  p.boosted.inner_folds = 3;
-  return p;
-}
 
 void perturb(SegmentDataset& ds, const std::vector<int>& scenes) {
   for (int s : scenes) {
@@ -46,9 +27,9 @@ void perturb(SegmentDataset& ds, const std::vector<int>& scenes) {
 }
 
 TEST(NestedStacking, InnerTestScenesDoNotTouchInnerTrainingColumns) {
-  const SegmentDataset ds = small_dataset();
+  const SegmentDataset ds = testing::stacking_dataset();
   for (const bool context : {false, true}) {
-    ExperimentParams p = small_params();
+    ExperimentParams p = testing::stacking_params();
     p.stack_context = context;
     const Fold outer = make_folds(ds, 4)[1];
     const std::vector<Fold> splits = inner_splits(outer.train, p.inner_folds, 1);
@@ -77,8 +58,8 @@ TEST(NestedStacking, InnerTestScenesDoNotTouchInnerTrainingColumns) {
 }
 
 TEST(NestedStacking, TheCSelectionBuildsOneDatasetPerInnerSplit) {
-  const SegmentDataset ds = small_dataset();
-  ExperimentParams p = small_params();
+  const SegmentDataset ds = testing::stacking_dataset();
+  ExperimentParams p = testing::stacking_params();
   const Fold outer = make_folds(ds, 4)[0];
   std::vector<Fold> seen;
   const StackChoice choice{1, 5, 0, 0};
@@ -96,9 +77,9 @@ TEST(NestedStacking, TheCSelectionBuildsOneDatasetPerInnerSplit) {
 }
 
 TEST(NestedStacking, OuterTestScenesDoNotTouchTheStackedCSelection) {
-  const SegmentDataset ds = small_dataset();
+  const SegmentDataset ds = testing::stacking_dataset();
   for (const bool context : {false, true}) {
-    ExperimentParams p = small_params();
+    ExperimentParams p = testing::stacking_params();
     p.variant = "parsimon";
     p.trainer = "bcfw";
     p.passes = 5;
@@ -184,8 +165,8 @@ TEST(StackedContext, NeighbourAggregatesOnAHandMadeScene) {
 }
 
 TEST(StackedContext, LevelTwoScoresAreOutOfFoldAndTestScenesNeverEnter) {
-  const SegmentDataset ds = small_dataset();
-  ExperimentParams p = small_params();
+  const SegmentDataset ds = testing::stacking_dataset();
+  ExperimentParams p = testing::stacking_params();
   p.stack_context = true;
   p.context_vertical_feature = 1;  // synthetic feature 1: label_i - label_j, exercises the split
   const Fold fold = make_folds(ds, 4)[2];
@@ -243,8 +224,8 @@ TEST(StackedContext, LevelTwoScoresAreOutOfFoldAndTestScenesNeverEnter) {
 }
 
 TEST(StackedContext, NodeOnlyContextClassifierAndOptions) {
-  const SegmentDataset ds = small_dataset();
-  ExperimentParams p = small_params();
+  const SegmentDataset ds = testing::stacking_dataset();
+  ExperimentParams p = testing::stacking_params();
   p.stack_boosted = false;
   p.node_model = "gbt";
   p.stack_context = true;
@@ -258,13 +239,13 @@ TEST(StackedContext, NodeOnlyContextClassifierAndOptions) {
     EXPECT_EQ(f.scenes, 2);
   }
   EXPECT_GT(r.metrics.micro_precision, 50.0);  // three balanced classes: well above chance
-  ExperimentParams bad = small_params();
+  ExperimentParams bad = testing::stacking_params();
   bad.context_vertical_feature = 1;  // needs stack_context
   EXPECT_THROW(check_boosted_options(bad), InvalidArgument);
   bad.stack_context = true;
   bad.context_vertical_feature = -2;
   EXPECT_THROW(check_boosted_options(bad), InvalidArgument);
-  bad = small_params();
+  bad = testing::stacking_params();
   bad.stack_boosted = false;
   bad.stack_context = true;
   bad.variant = "max_class";
