@@ -21,6 +21,7 @@
 #include "scenelab/sim/simulate.hpp"
 #include "segmentation/observable_oracle.hpp"
 #include "segmentation/sim_parts.hpp"
+#include "segmentation/sim_seeds.hpp"
 
 namespace scenelab {
 namespace {
@@ -251,17 +252,6 @@ std::vector<Version> versions() {
           {"(i) colour <= 20", true, g20}, {"(ii) 10 mm, colour <= 20", false, s10c20}};
 }
 
-std::vector<std::uint64_t> oracle_seeds(bool& custom) {
-  const char* env = std::getenv("SCENELAB_SIM_SEEDS");
-  custom = env != nullptr && *env != '\0';
-  if (!custom) return {1, 2, 3};
-  std::vector<std::uint64_t> seeds;
-  std::stringstream in(env);
-  std::string item;
-  while (std::getline(in, item, ',')) seeds.push_back(std::stoull(item));
-  return seeds;
-}
-
 /// Part id -> "object#instance/label" (as segment_dump.hpp names them).
 std::map<std::int32_t, std::string> part_names(const sim::RoomModel& room, const Scene& s,
                                                const std::vector<std::int32_t>& part) {
@@ -363,7 +353,7 @@ struct OffsetBuckets {
 
 TEST(SlowObservableOracle, BoundOnTheSimulatedScenes) {
   bool custom = false;
-  const std::vector<std::uint64_t> seeds = oracle_seeds(custom);
+  const std::vector<std::uint64_t> seeds = testing::sim_seeds(custom);
   const std::vector<Version> vs = versions();
   std::ostringstream table;
   table << std::fixed << std::setprecision(3);

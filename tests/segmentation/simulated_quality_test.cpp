@@ -21,6 +21,7 @@
 #include "scenelab/sim/simulate.hpp"
 #include "segmentation/segment_dump.hpp"
 #include "segmentation/sim_parts.hpp"
+#include "segmentation/sim_seeds.hpp"
 
 namespace scenelab {
 namespace {
@@ -51,24 +52,11 @@ TEST(SimParts, WallsAndFloorAreOnePartPerPlane) {
   EXPECT_LT(parts.size(), pieces.size());
 }
 
-/// Seeds 1-3 (the scenes the voxel method was tuned on) unless SCENELAB_SIM_SEEDS lists others
-/// ("4,5,6"): then the figures are printed and only the structural checks are asserted.
-std::vector<std::uint64_t> sim_seeds(bool& custom) {
-  const char* env = std::getenv("SCENELAB_SIM_SEEDS");
-  custom = env != nullptr && *env != '\0';
-  if (!custom) return {1, 2, 3};
-  std::vector<std::uint64_t> seeds;
-  std::stringstream in(env);
-  std::string item;
-  while (std::getline(in, item, ',')) seeds.push_back(std::stoull(item));
-  return seeds;
-}
-
 TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
   double sum_pure = 0.0;
   int scenes = 0;
   bool custom = false;
-  const std::vector<std::uint64_t> seeds = sim_seeds(custom);
+  const std::vector<std::uint64_t> seeds = testing::sim_seeds(custom);
   for (const char* kind : {"office", "home"})
     for (std::uint64_t seed : seeds) {
       sim::SimParams sp;
