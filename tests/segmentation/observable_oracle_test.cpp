@@ -365,11 +365,10 @@ TEST(SlowObservableOracle, BoundOnTheSimulatedScenes) {
   OffsetBuckets all_buckets;
   for (const char* kind : {"office", "home"})
     for (std::uint64_t seed : seeds) {
-      sim::SimParams sp;
-      sp.kind = kind;
-      sp.seed = seed;
-      const sim::RoomModel room = sim::generate_room(kind, seed);
-      const Scene s = sim::capture_scene(room, sp);
+      const testing::SimScene sim_scene = testing::capture_sim_scene(kind, seed);
+      const sim::SimParams& sp = sim_scene.params;
+      const sim::RoomModel& room = sim_scene.room;
+      const Scene& s = sim_scene.scene;
       const std::vector<std::int32_t> truth = testing::sim_parts(room, s);
       const testing::SimExactGeometry exact = testing::sim_exact_geometry(room, sp, s);
       const testing::FaceSplit faces = testing::split_faces(exact.xyz, exact.normal, truth);

@@ -59,11 +59,9 @@ TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
   const std::vector<std::uint64_t> seeds = testing::sim_seeds(custom);
   for (const char* kind : {"office", "home"})
     for (std::uint64_t seed : seeds) {
-      sim::SimParams sp;
-      sp.kind = kind;
-      sp.seed = seed;
-      const sim::RoomModel room = sim::generate_room(kind, seed);
-      const Scene s = sim::capture_scene(room, sp);
+      const testing::SimScene sim_scene = testing::capture_sim_scene(kind, seed);
+      const sim::RoomModel& room = sim_scene.room;
+      const Scene& s = sim_scene.scene;
       ASSERT_TRUE(s.has_segments());
       const auto t0 = std::chrono::steady_clock::now();
       const Segmentation seg = segment_scene(s);
