@@ -110,6 +110,10 @@ void check_boosted_options(const ExperimentParams& params) {
                           "'); stack it into a context model with stack_boosted");
   if (params.node_model == "gbt" && params.stack_boosted)
     throw InvalidArgument("node model gbt and stack_boosted exclude each other");
+  if (stacking && params.init_from_node_only && params.node_only_C <= 0.0)
+    throw InvalidArgument(
+        "init_from_node_only with stacking needs node_only_C: its own C selection would see "
+        "stacked columns that are not nested per inner split");
   if (stacking && params.variant == "max_class")
     throw InvalidArgument("max_class has no node features to stack");
   if (stacking && !params.rebin_nodes)
@@ -267,7 +271,7 @@ Eigen::MatrixXd context_features(const SegmentScene& scene, const Eigen::MatrixX
                           scene.name);
   const bool vertical = vertical_feature >= 0;
   if (vertical && (bins < 1 || scene.edge_features.rows() != scene.num_edges() ||
-                   (vertical_feature + 1) * bins > scene.edge_features.cols()))
+                   vertical_feature >= scene.edge_features.cols() / bins))
     throw InvalidArgument("context features: vertical edge feature " +
                               std::to_string(vertical_feature) + " (x " + std::to_string(bins) +
                               " bins) is not among the scene's " +
@@ -371,6 +375,22 @@ StackedScores stacked_scores(const SegmentDataset& dataset, const std::vector<in
   check_boosted_options(params);
   if (train.size() < 2)
     throw InvalidArgument("boosted trees: inner cross-validation needs 2 training scenes");
+  // The vertical split reads binned edge indicators: check it before any fit, not minutes in.
+  if (params.stack_context && params.context_vertical_feature >= 0) {
+    const int vf = params.context_vertical_feature, bins = dataset.bins_per_feature;
+    if (!dataset.edge_binned)
+      throw InvalidArgument("context vertical feature " + std::to_string(vf) +
+                                " needs binned edge features (Cornell scene files)",
+                            dataset.source);
+    for (int s : train) {
+      const SegmentScene& scene = dataset.scenes[static_cast<std::size_t>(s)];
+      if (bins < 1 || vf >= scene.edge_features.cols() / bins)
+        throw InvalidArgument("context vertical feature " + std::to_string(vf) + " (x " +
+                                  std::to_string(bins) + " bins) is not among the scene's " +
+                                  std::to_string(scene.edge_features.cols()) + " edge columns",
+                              scene.name);
+    }
+  }
   const int K = dataset.label_set.size();
   const BoostedNodeParams& b = params.boosted;
   StackedScores out;

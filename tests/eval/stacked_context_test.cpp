@@ -162,6 +162,20 @@ TEST(StackedContext, NeighbourAggregatesOnAHandMadeScene) {
   // A feature beyond the edge columns is an error naming the scene.
   EXPECT_THROW(context_features(scene, x, lp, 1, 4), InvalidArgument);
   EXPECT_THROW(context_features(scene, x.topRows(2), lp, -1, 4), InvalidArgument);
+  // An index whose column (index x bins) overflows int is rejected too, not read.
+  EXPECT_THROW(context_features(scene, x, lp, 1 << 30, 4), InvalidArgument);
+}
+
+TEST(StackedContext, BadVerticalFeatureIsRejectedBeforeAnyFit) {
+  SegmentDataset ds = testing::stacking_dataset();
+  ExperimentParams p = testing::stacking_params();
+  p.stack_context = true;
+  p.context_vertical_feature = 214748365;  // x 4 bins wraps a 32-bit int
+  const Fold fold = make_folds(ds, 4)[0];
+  EXPECT_THROW(stack_boosted_scores(ds, fold, p), InvalidArgument);
+  p.context_vertical_feature = 1;
+  ds.edge_binned = false;  // the split counts binned indicators
+  EXPECT_THROW(stack_boosted_scores(ds, fold, p), InvalidArgument);
 }
 
 TEST(StackedContext, LevelTwoScoresAreOutOfFoldAndTestScenesNeverEnter) {
@@ -245,6 +259,12 @@ TEST(StackedContext, NodeOnlyContextClassifierAndOptions) {
   bad.stack_context = true;
   bad.context_vertical_feature = -2;
   EXPECT_THROW(check_boosted_options(bad), InvalidArgument);
+  bad = testing::stacking_params();
+  bad.variant = "parsimon";
+  bad.init_from_node_only = true;  // its node-only C selection would not be nested
+  EXPECT_THROW(check_boosted_options(bad), InvalidArgument);
+  bad.node_only_C = 1.0;
+  EXPECT_NO_THROW(check_boosted_options(bad));
   bad = testing::stacking_params();
   bad.stack_boosted = false;
   bad.stack_context = true;
