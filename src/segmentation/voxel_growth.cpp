@@ -342,6 +342,9 @@ std::vector<std::uint32_t> merge_segments(const Voxels& vx, const std::vector<st
     int pairs = 0;
     int touch[2] = {0, 0};  ///< voxels of the lower / higher rank that touch the other segment
     double step = 0.0, dot = 0.0, tol = 0.0;
+    /// Sums over the pairs of (lower-rank voxel - higher-rank voxel) and of both normals (the
+    /// region step test, voxel_merge_region_step).
+    Eigen::Vector3d diff = Eigen::Vector3d::Zero(), nsum = Eigen::Vector3d::Zero();
   };
   std::unordered_map<std::uint64_t, Contact> contacts;
   for (std::size_t s = 0; s < vx.size(); ++s) {
@@ -359,6 +362,9 @@ std::vector<std::uint32_t> merge_segments(const Voxels& vx, const std::vector<st
       c.step += 0.5 * (std::abs(vx.normal[s].dot(dx)) + std::abs(vx.normal[t].dot(dx)));
       c.dot += vx.normal[s].dot(vx.normal[t]);
       c.tol += 0.5 * (tau(vx.depth[s]) + tau(vx.depth[t]));
+      const Eigen::Vector3d d = a < b ? dx.cast<double>() : Eigen::Vector3d(-dx.cast<double>());
+      c.diff -= d;
+      c.nsum += (vx.normal[s] + vx.normal[t]).cast<double>();
     }
   }
   // Layers of one surface (voxel_layer_overlap): the voxels of each segment that touch the other.
@@ -402,10 +408,22 @@ std::vector<std::uint32_t> merge_segments(const Voxels& vx, const std::vector<st
   constexpr double kMergeStep = 0.5;
   const double cos_local = std::cos(params.voxel_local_angle_deg * M_PI / 180);
   const double cos_merge = std::cos(params.voxel_merge_angle_deg * M_PI / 180);
+  // The region step test: the mean offset of the two sides along the border's mean normal, over
+  // borders of at least kRegionMinPairs pairs (shorter ones are too noisy to judge).
+  const double region_step = params.voxel_merge_region_step;
+  constexpr int kRegionMinPairs = 20;
+  auto region_stepped = [&](const Contact& c) {
+    if (!(region_step > 0.0) || c.pairs < kRegionMinPairs || !(c.nsum.norm() > 0.0)) return false;
+    return std::abs(c.nsum.normalized().dot(c.diff)) / c.pairs > region_step;
+  };
   std::vector<std::pair<std::uint64_t, int>> candidates;
   for (const auto& [key, c] : contacts) {
     if (c.pairs < kMinPairs || c.dot < cos_local * c.pairs) continue;
-    if (c.step > kMergeStep * c.tol && !layered(key, c)) continue;
+    if (c.step > kMergeStep * c.tol) {
+      if (!layered(key, c)) continue;
+    } else if (region_stepped(c)) {
+      continue;
+    }
     candidates.emplace_back(key, c.pairs);
   }
   // Longest borders first; ties by the key so that the order is fixed.

@@ -518,6 +518,46 @@ TEST(VoxelSegmentation, SurfaceRuleJoinsALeftoverThatContinuesTheSurface) {
   EXPECT_NE(segment_scene(s, prm).segment[patch], on.segment[0]);
 }
 
+/// A 1 m x 1 m floor (points every 5 mm) whose half x >= 0.45 m (on a voxel boundary) is 3 mm
+/// higher and 25 grey levels brighter, seen from 1.3 m above: the growth stops at the colour
+/// step, both halves are large (about 20,000 points), and the border's mean step per voxel pair
+/// (3 mm) is below the merge pass's tau / 2 (4.7 mm), so only the region step test keeps them
+/// apart.
+TEST(VoxelSegmentation, RegionStepTestKeepsASteppedBorderApart) {
+  Scene s;
+  s.sensor_origin = Eigen::Vector3d(0.5, 0.5, 1.3);
+  const std::size_t low = 0;
+  std::size_t high = 0;
+  for (int i = 0; i < 200; ++i)
+    for (int j = 0; j < 200; ++j) {
+      const bool up = i >= 90;
+      if (up) high = s.xyz.size();
+      s.xyz.emplace_back(0.0025f + 0.005f * i, 0.0025f + 0.005f * j, up ? 0.003f : 0.0f);
+      const std::uint8_t g = up ? 145 : 120;
+      s.rgb.push_back(Rgb{g, g, g});
+    }
+  SegmentationParams prm = SegmentationParams::fused_scene();
+  prm.voxel_merge_region_step = 0.0;  // off: the merge pass joins the halves
+  const Segmentation off = segment_scene(s, prm);
+  check_coverage(s, off);
+  EXPECT_EQ(off.segment[low], off.segment[high]);
+  EXPECT_EQ(off.num_segments, 1);
+  // At 2 mm the 3 mm offset over the whole border (hundreds of pairs) refuses the merge.
+  prm.voxel_merge_region_step = 0.002;
+  const Segmentation on = segment_scene(s, prm);
+  check_coverage(s, on);
+  EXPECT_NE(on.segment[low], on.segment[high]);
+  EXPECT_EQ(on.num_segments, 2);
+  // At 5 mm it passes; and a flush border (no step) passes at 2 mm.
+  prm.voxel_merge_region_step = 0.005;
+  EXPECT_EQ(segment_scene(s, prm).num_segments, 1);
+  for (std::size_t p = 0; p < s.size(); ++p) s.xyz[p].z() = 0.0f;
+  prm.voxel_merge_region_step = 0.002;
+  const Segmentation flush = segment_scene(s, prm);
+  EXPECT_EQ(flush.segment[low], flush.segment[high]);
+  EXPECT_EQ(flush.num_segments, 1);
+}
+
 TEST(VoxelSegmentation, BadParameters) {
   const Scene s = small_fused();
   SegmentationParams prm = SegmentationParams::fused_scene();
@@ -548,6 +588,11 @@ TEST(VoxelSegmentation, BadParameters) {
   prm.voxel_layer_overlap = 1.5;
   EXPECT_THROW(segment_scene(s, prm), InvalidArgument);
   prm.voxel_layer_overlap = -0.1;
+  EXPECT_THROW(segment_scene(s, prm), InvalidArgument);
+  prm = SegmentationParams::fused_scene();
+  prm.voxel_merge_region_step = -0.001;
+  EXPECT_THROW(segment_scene(s, prm), InvalidArgument);
+  prm.voxel_merge_region_step = 1.0;
   EXPECT_THROW(segment_scene(s, prm), InvalidArgument);
 }
 

@@ -4,7 +4,8 @@
 // (sim_parts.hpp: (instance, label), one part per wall plane and for the floor); the piece-based
 // figure (Scene::segment) is printed as a secondary column. The target is NOT met on every scene
 // (docs/segmentation.md): the asserts are regression floors just below the measured figures.
-// SCENELAB_SIM_DUMP=1 also prints each impure segment's part composition (segment_dump.hpp).
+// SCENELAB_SIM_DUMP=1 also prints each impure segment's part composition (segment_dump.hpp);
+// SCENELAB_SIM_REGION_STEP=<metres> runs with voxel_merge_region_step at that value.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -57,6 +58,14 @@ TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
   int scenes = 0;
   bool custom = false;
   const std::vector<std::uint64_t> seeds = testing::sim_seeds(custom);
+  // SCENELAB_SIM_REGION_STEP=<metres>: the figures with voxel_merge_region_step at that value
+  // (printed; only the structural checks are asserted, as for other seeds).
+  SegmentationParams params;
+  const char* region_step = std::getenv("SCENELAB_SIM_REGION_STEP");
+  if (region_step != nullptr && *region_step != '\0') {
+    params.voxel_merge_region_step = std::stod(region_step);
+    custom = true;
+  }
   for (const char* kind : {"office", "home"})
     for (std::uint64_t seed : seeds) {
       const testing::SimScene sim_scene = testing::capture_sim_scene(kind, seed);
@@ -64,7 +73,7 @@ TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
       const Scene& s = sim_scene.scene;
       ASSERT_TRUE(s.has_segments());
       const auto t0 = std::chrono::steady_clock::now();
-      const Segmentation seg = segment_scene(s);
+      const Segmentation seg = segment_scene(s, params);
       const double sec =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       EXPECT_EQ(seg.method, GrowthMethod::voxels);

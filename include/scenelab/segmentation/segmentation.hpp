@@ -190,6 +190,13 @@ struct SegmentationParams {
   /// pairs per touching voxel (overlapping layers, not a border line). The plane, smoothness and
   /// colour tests still apply. 0 turns it off.
   double voxel_layer_overlap = 0.35;
+  /// Session 5, merge pass, metres (0 turns it off): the region step test. A border of at least
+  /// 20 voxel pairs merges only when the two sides' mean plane offset over the whole border (the
+  /// mean of n . (x_a - x_b) over its voxel pairs, n the border voxels' mean normal) is at most
+  /// this: averaged over many pairs its noise is far below the per-pair tolerance tau, so a
+  /// 1-2 cm step between two faces (a drawer front behind a table top's edge, cushion fronts proud
+  /// of a sofa frame) is seen. Layers of one surface (voxel_layer_overlap) are exempt.
+  double voxel_merge_region_step = 0.0;
 
   /// The paper's rule everywhere (method points): the defaults above without the voxel method.
   static SegmentationParams paper() {
