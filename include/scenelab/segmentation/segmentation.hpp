@@ -195,7 +195,10 @@ struct SegmentationParams {
   /// mean of n . (x_a - x_b) over its voxel pairs, n the border voxels' mean normal) is at most
   /// this: averaged over many pairs its noise is far below the per-pair tolerance tau, so a
   /// 1-2 cm step between two faces (a drawer front behind a table top's edge, cushion fronts proud
-  /// of a sofa frame) is seen. Layers of one surface (voxel_layer_overlap) are exempt.
+  /// of a sofa frame) is seen. Layers of one surface (voxel_layer_overlap) are exempt. Off: at
+  /// 5-7 mm it is neutral on the tuning scenes, whose mixed segments the growth makes (the merge
+  /// pass never sees a border between their parts), and at 2-3 mm it costs up to 0.004 of pure
+  /// share (docs/segmentation.md).
   double voxel_merge_region_step = 0.0;
 
   /// The paper's rule everywhere (method points): the defaults above without the voxel method.
