@@ -7,6 +7,8 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <numeric>
 #include <unordered_map>
@@ -317,11 +319,265 @@ double chroma_distance(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return (a / la - b / lb).norm() * 0.5 * (la + lb);
 }
 
+/// Two ranks that the merge passes must not join again (the two sides of a split region).
+using RankPairs = std::vector<std::pair<std::uint32_t, std::uint32_t>>;
+
+/// True when joining the roots ra and rb would join two sides of a split (SegmentationParams::
+/// voxel_split_step): some kept-apart pair has one rank under each root.
+bool kept_apart(std::vector<std::uint32_t>& parent, const RankPairs& apart, std::uint32_t ra,
+                std::uint32_t rb) {
+  for (const auto& [x, y] : apart) {
+    const std::uint32_t rx = find_root(parent, x), ry = find_root(parent, y);
+    if ((rx == ra && ry == rb) || (rx == rb && ry == ra)) return true;
+  }
+  return false;
+}
+
+/// Session 6: splits grown regions made of two parallel surfaces (SegmentationParams::
+/// voxel_split_step; docs/segmentation.md, "The voxel method", step 2b). Relabels the voxels of
+/// every split region by connected components of its two sides (new ranks after num_ranks) and
+/// returns the pairs of adjacent components from opposite sides, which the merge passes keep
+/// apart.
+RankPairs split_regions(const Voxels& vx, const SegmentationParams& params,
+                        const Eigen::Vector3f& origin, std::vector<std::int32_t>& label,
+                        int& num_ranks) {
+  RankPairs apart;
+  const double min_gap = params.voxel_split_step;
+  if (!(min_gap > 0.0)) return apart;
+  const std::size_t nv = vx.size();
+  // Each side of a split: at least kMinSideVoxels voxels and voxel_min_segment_size points; the
+  // border between them at least kMinBorderPairs voxel pairs; the sides' planes within
+  // kParallelDeg; at most kMaxDepth levels of splits.
+  constexpr std::size_t kMinSideVoxels = 30;
+  constexpr int kMinBorderPairs = 20;
+  constexpr double kParallelDeg = 10.0;
+  constexpr int kMaxDepth = 2;
+  // The gap must be at least kGapPerRms times the larger side's rms about its own plane (a
+  // curved surface cut in two leaves sides that are far from planar).
+  constexpr double kGapPerRms = 4.0;
+  const double cos_parallel = std::cos(kParallelDeg * M_PI / 180);
+  const std::int64_t min_side_points = params.voxel_min_segment_size;
+  // Voxels of each rank, in voxel order.
+  const auto nr = static_cast<std::size_t>(num_ranks);
+  std::vector<std::uint32_t> begin(nr + 1, 0);
+  for (std::size_t c = 0; c < nv; ++c)
+    if (label[c] != kNone) ++begin[static_cast<std::size_t>(label[c]) + 1];
+  for (std::size_t r = 0; r < nr; ++r) begin[r + 1] += begin[r];
+  std::vector<std::uint32_t> by_rank(begin[nr]);
+  {
+    std::vector<std::uint32_t> fill(begin.begin(), begin.end() - 1);
+    for (std::size_t c = 0; c < nv; ++c)
+      if (label[c] != kNone)
+        by_rank[fill[static_cast<std::size_t>(label[c])]++] = static_cast<std::uint32_t>(c);
+  }
+  struct Work {
+    std::vector<std::uint32_t> voxels;
+    std::int32_t rank;
+    int depth;
+  };
+  std::vector<Work> work;
+  for (std::size_t r = 0; r < nr; ++r)
+    if (begin[r + 1] - begin[r] >= 2 * kMinSideVoxels)
+      work.push_back(
+          {std::vector<std::uint32_t>(by_rank.begin() + begin[r], by_rank.begin() + begin[r + 1]),
+           static_cast<std::int32_t>(r), 0});
+  // Scratch, indexed by voxel: position in the current region (or -1).
+  std::vector<std::int32_t> local(nv, -1);
+  std::vector<Eigen::Vector3d> xs, xn;
+  std::vector<double> smooth;
+  std::vector<std::uint32_t> order, stack;
+  std::vector<std::uint8_t> side;
+  std::vector<std::int32_t> comp;
+  const bool debug = std::getenv("SCENELAB_SPLIT_DEBUG") != nullptr;
+  for (std::size_t w = 0; w < work.size(); ++w) {
+    // (work grows while it is walked: copy what is needed.)
+    const std::vector<std::uint32_t> region = work[w].voxels;
+    const std::int32_t rank = work[w].rank;
+    const int depth = work[w].depth;
+    const std::size_t n = region.size();
+    for (std::size_t i = 0; i < n; ++i) local[region[i]] = static_cast<std::int32_t>(i);
+    // Voxel centroids smoothed over the region's 26-neighbourhood, twice (the noise of one
+    // centroid is several millimetres at 2-3 m, of a mean over about 9-25 voxels 1-2 mm; on a
+    // plane the means stay on it).
+    xs.resize(n);
+    for (std::size_t i = 0; i < n; ++i) xs[i] = (vx.centroid[region[i]] - origin).cast<double>();
+    for (int pass = 0; pass < 2; ++pass) {
+      xn.resize(n);
+      for (std::size_t i = 0; i < n; ++i) {
+        const std::uint32_t v = region[i];
+        Eigen::Vector3d sum = xs[i];
+        int m = 1;
+        for (std::uint32_t k = vx.nb_begin[v]; k < vx.nb_begin[v + 1]; ++k) {
+          const std::int32_t j = local[vx.nb[k]];
+          if (j < 0) continue;
+          sum += xs[static_cast<std::size_t>(j)];
+          ++m;
+        }
+        xn[i] = sum / m;
+      }
+      xs.swap(xn);
+    }
+    // Offsets along the mean of the voxel normals (a plane fit to the whole region would tilt to
+    // absorb part of a step; the voxel normals of two parallel surfaces agree).
+    PlaneFit f;
+    for (std::size_t i = 0; i < n; ++i) {
+      f.normal += vx.normal[region[i]].cast<double>();
+      f.mean += xs[i];
+    }
+    if (!(f.normal.norm() > 0.0)) {
+      for (std::uint32_t v : region) local[v] = -1;
+      continue;
+    }
+    f.normal.normalize();
+    f.mean /= static_cast<double>(n);
+    smooth.resize(n);
+    for (std::size_t i = 0; i < n; ++i) smooth[i] = f.normal.dot(xs[i] - f.mean);
+    // 1-D two-means (Otsu) on the smoothed offsets: the cut maximising nA nB (meanA - meanB)^2.
+    order.resize(n);
+    std::iota(order.begin(), order.end(), 0u);
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::uint32_t a, std::uint32_t b) { return smooth[a] < smooth[b]; });
+    double total = 0.0;
+    for (std::size_t i = 0; i < n; ++i) total += smooth[i];
+    double prefix = 0.0, best = -1.0;
+    std::size_t cut = 0;
+    for (std::size_t k = 1; k < n; ++k) {
+      prefix += smooth[order[k - 1]];
+      if (k < kMinSideVoxels || n - k < kMinSideVoxels) continue;
+      const double na = static_cast<double>(k), nb = static_cast<double>(n - k);
+      const double diff = prefix / na - (total - prefix) / nb;
+      const double score = na * nb * diff * diff;
+      if (score > best) {
+        best = score;
+        cut = k;
+      }
+    }
+    bool split = cut > 0;
+    side.assign(n, 0);
+    for (std::size_t k = cut; k < n; ++k) side[order[k]] = 1;
+    PlaneSums sides[2];
+    std::int64_t points[2] = {0, 0};
+    for (std::size_t i = 0; i < n && split; ++i) {
+      sides[side[i]].add(xs[i], vx.normal[region[i]].cast<double>());
+      points[side[i]] += vx.count[region[i]];
+    }
+    double gap = 0.0, cosang = 0.0, rms = 0.0;
+    int pairs = 0;
+    if (split && points[0] >= min_side_points && points[1] >= min_side_points) {
+      const PlaneFit fs[2] = {sides[0].fit(), sides[1].fit()};
+      cosang = fs[0].normal.dot(fs[1].normal);
+      // Each side's planarity: the rms of its smoothed centroids about its own plane.
+      double r2[2] = {0.0, 0.0};
+      for (std::size_t i = 0; i < n; ++i) {
+        const double o = fs[side[i]].normal.dot(xs[i] - fs[side[i]].mean);
+        r2[side[i]] += o * o;
+      }
+      rms = std::sqrt(std::max(r2[0] / sides[0].m, r2[1] / sides[1].m));
+      // The gap between the two planes at the border: at the midpoint x of every border pair,
+      // the offset of side 1's plane minus side 0's along the region's normal (0 for a bend,
+      // whose side planes meet at the border; the step for two parallel surfaces).
+      const double sa = fs[0].normal.dot(f.normal) < 0.0 ? -1.0 : 1.0;
+      const double sb = fs[1].normal.dot(f.normal) < 0.0 ? -1.0 : 1.0;
+      double sum = 0.0;
+      for (std::size_t i = 0; i < n; ++i) {
+        if (side[i] != 0) continue;
+        const std::uint32_t v = region[i];
+        const Eigen::Vector3d xa = (vx.centroid[v] - origin).cast<double>();
+        for (std::uint32_t k = vx.nb_begin[v]; k < vx.nb_begin[v + 1]; ++k) {
+          const std::int32_t j = local[vx.nb[k]];
+          if (j < 0 || side[static_cast<std::size_t>(j)] != 1) continue;
+          const Eigen::Vector3d x = 0.5 * (xa + (vx.centroid[vx.nb[k]] - origin).cast<double>());
+          sum += sa * fs[0].normal.dot(x - fs[0].mean) - sb * fs[1].normal.dot(x - fs[1].mean);
+          ++pairs;
+        }
+      }
+      // sa n0 . (x - m0) is x's height above side 0's plane: side 1's plane lies above x by
+      // -sb n1 . (x - m1), so their sum is the height of plane 1 over plane 0 at x.
+      if (pairs > 0) gap = sum / pairs;
+      split = std::abs(cosang) >= cos_parallel && pairs >= kMinBorderPairs && gap >= min_gap &&
+              gap >= kGapPerRms * rms;
+    } else {
+      split = false;
+    }
+    if (debug && cut > 0) {
+      double depth_mean = 0.0;
+      for (std::uint32_t v : region) depth_mean += vx.depth[v];
+      std::fprintf(stderr,
+                   "split? rank %d depth %d voxels %zu points %lld/%lld pairs %d angle %.1f gap "
+                   "%.4f rms %.4f d %.2f at (%.2f %.2f %.2f) n (%.2f %.2f %.2f) -> %s\n",
+                   rank, depth, n, static_cast<long long>(points[0]),
+                   static_cast<long long>(points[1]), pairs,
+                   std::acos(std::min(1.0, std::abs(cosang))) * 180 / M_PI, gap, rms,
+                   depth_mean / static_cast<double>(n), f.mean.x() + origin.x(),
+                   f.mean.y() + origin.y(), f.mean.z() + origin.z(), f.normal.x(), f.normal.y(),
+                   f.normal.z(), split ? "SPLIT" : "no");
+    }
+    if (split) {
+      // Connected components of each side within the region; the first (holding the region's
+      // first voxel) keeps the rank, the others get new ranks in order of their first voxel.
+      comp.assign(n, -1);
+      std::vector<std::int32_t> comp_rank;
+      std::vector<std::vector<std::uint32_t>> comp_voxels;
+      for (std::size_t i = 0; i < n; ++i) {
+        if (comp[i] >= 0) continue;
+        const auto c = static_cast<std::int32_t>(comp_rank.size());
+        comp_rank.push_back(c == 0 ? rank : num_ranks++);
+        comp_voxels.emplace_back();
+        comp[i] = c;
+        stack.assign(1, static_cast<std::uint32_t>(i));
+        while (!stack.empty()) {
+          const std::uint32_t u = stack.back();
+          stack.pop_back();
+          comp_voxels.back().push_back(region[u]);
+          const std::uint32_t v = region[u];
+          for (std::uint32_t k = vx.nb_begin[v]; k < vx.nb_begin[v + 1]; ++k) {
+            const std::int32_t j = local[vx.nb[k]];
+            if (j < 0 || comp[static_cast<std::size_t>(j)] >= 0 ||
+                side[static_cast<std::size_t>(j)] != side[u])
+              continue;
+            comp[static_cast<std::size_t>(j)] = c;
+            stack.push_back(static_cast<std::uint32_t>(j));
+          }
+        }
+      }
+      // Adjacent components of opposite sides, both of at least kMinSideVoxels voxels, are kept
+      // apart.
+      std::vector<std::uint64_t> seen;
+      for (std::size_t i = 0; i < n; ++i) {
+        if (side[i] != 0) continue;
+        const auto ci = static_cast<std::size_t>(comp[i]);
+        if (comp_voxels[ci].size() < kMinSideVoxels) continue;
+        const std::uint32_t v = region[i];
+        for (std::uint32_t k = vx.nb_begin[v]; k < vx.nb_begin[v + 1]; ++k) {
+          const std::int32_t j = local[vx.nb[k]];
+          if (j < 0 || side[static_cast<std::size_t>(j)] != 1) continue;
+          const auto cj = static_cast<std::size_t>(comp[static_cast<std::size_t>(j)]);
+          if (comp_voxels[cj].size() < kMinSideVoxels) continue;
+          seen.push_back((static_cast<std::uint64_t>(ci) << 32) | cj);
+        }
+      }
+      std::sort(seen.begin(), seen.end());
+      seen.erase(std::unique(seen.begin(), seen.end()), seen.end());
+      for (std::uint64_t key : seen)
+        apart.emplace_back(static_cast<std::uint32_t>(comp_rank[key >> 32]),
+                           static_cast<std::uint32_t>(comp_rank[key & 0xffffffffu]));
+      for (std::size_t c = 0; c < comp_voxels.size(); ++c) {
+        for (std::uint32_t v : comp_voxels[c]) label[v] = comp_rank[c];
+        if (depth + 1 < kMaxDepth && comp_voxels[c].size() >= 2 * kMinSideVoxels)
+          work.push_back({std::move(comp_voxels[c]), comp_rank[c], depth + 1});
+      }
+    }
+    for (std::uint32_t v : region) local[v] = -1;
+  }
+  return apart;
+}
+
 /// Merges adjacent segments whose plane fits agree and whose shared border is smooth and
 /// step-free; returns the union-find parent array over ranks (roots are the earliest rank).
 std::vector<std::uint32_t> merge_segments(const Voxels& vx, const std::vector<std::int32_t>& label,
                                           int num_ranks, const SegmentationParams& params,
-                                          const Tolerance& tau, const Eigen::Vector3f& origin) {
+                                          const Tolerance& tau, const Eigen::Vector3f& origin,
+                                          const RankPairs& apart = {}) {
   const auto nr = static_cast<std::size_t>(num_ranks);
   std::vector<std::uint32_t> parent(nr);
   std::iota(parent.begin(), parent.end(), 0u);
@@ -443,6 +699,7 @@ std::vector<std::uint32_t> merge_segments(const Voxels& vx, const std::vector<st
         if (c_merge2 > 0.0 && (ca - cb).squaredNorm() > c_merge2) continue;
         if (chroma > 0.0 && chroma_distance(ca, cb) > chroma) continue;
       }
+      if (!apart.empty() && kept_apart(parent, apart, ra, rb)) continue;  // voxel_split_step
       if (rb < ra) std::swap(ra, rb);
       parent[rb] = ra;
       sums[ra].add(sums[rb]);
@@ -790,13 +1047,19 @@ VoxelGrowth grow_voxels(const Scene& scene, const std::vector<std::uint32_t>& va
   const Eigen::Vector3f origin = vx.centroid[0];
   int num_ranks = 0;
   std::vector<std::int32_t> label = grow(vx, params, tau, origin, num_ranks);
-  std::vector<std::uint32_t> parent = merge_segments(vx, label, num_ranks, params, tau, origin);
+  RankPairs apart = split_regions(vx, params, origin, label, num_ranks);
+  std::vector<std::uint32_t> parent =
+      merge_segments(vx, label, num_ranks, params, tau, origin, apart);
   for (std::size_t c = 0; c < nv; ++c)
     label[c] = static_cast<std::int32_t>(find_root(parent, static_cast<std::uint32_t>(label[c])));
+  for (auto& [x, y] : apart) {
+    x = find_root(parent, x);
+    y = find_root(parent, y);
+  }
   settle_small_segments(vx, params, tau, origin, label, num_ranks, out);
   // The merge pass again: segments that a seam of small-segment voxels kept apart are now
   // adjacent (dropped voxels, kNone, take part in no merge).
-  parent = merge_segments(vx, label, num_ranks, params, tau, origin);
+  parent = merge_segments(vx, label, num_ranks, params, tau, origin, apart);
   for (std::size_t c = 0; c < nv; ++c)
     if (label[c] != kNone)
       label[c] = static_cast<std::int32_t>(find_root(parent, static_cast<std::uint32_t>(label[c])));

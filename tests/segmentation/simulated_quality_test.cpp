@@ -5,7 +5,8 @@
 // figure (Scene::segment) is printed as a secondary column. The target is NOT met on every scene
 // (docs/segmentation.md): the asserts are regression floors just below the measured figures.
 // SCENELAB_SIM_DUMP=1 also prints each impure segment's part composition (segment_dump.hpp);
-// SCENELAB_SIM_REGION_STEP=<metres> runs with voxel_merge_region_step at that value.
+// SCENELAB_SIM_REGION_STEP=<metres> runs with voxel_merge_region_step at that value,
+// SCENELAB_SIM_SPLIT_STEP=<metres> with voxel_split_step at that value.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -64,6 +65,12 @@ TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
   const char* region_step = std::getenv("SCENELAB_SIM_REGION_STEP");
   if (region_step != nullptr && *region_step != '\0') {
     params.voxel_merge_region_step = std::stod(region_step);
+    custom = true;
+  }
+  // SCENELAB_SIM_SPLIT_STEP=<metres>: the same with voxel_split_step at that value (0: off).
+  const char* split_step = std::getenv("SCENELAB_SIM_SPLIT_STEP");
+  if (split_step != nullptr && *split_step != '\0') {
+    params.voxel_split_step = std::stod(split_step);
     custom = true;
   }
   for (const char* kind : {"office", "home"})

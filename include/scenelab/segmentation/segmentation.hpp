@@ -200,6 +200,20 @@ struct SegmentationParams {
   /// pass never sees a border between their parts), and at 2-3 mm it costs up to 0.004 of pure
   /// share (docs/segmentation.md).
   double voxel_merge_region_step = 0.0;
+  /// Session 6, metres (0 turns it off): split grown regions made of two parallel surfaces, after
+  /// the growth and before the merge pass. The growth can reach from one surface to a parallel one
+  /// 1-2 cm in front of it (cushion fronts proud of a sofa frame, a table top's edge over its
+  /// drawer fronts) through a ramp of mixed voxels that no per-pair tolerance refuses. Each grown
+  /// region of at least 2 x 30 voxels is tested: its voxels' offsets along the region's plane
+  /// normal, smoothed over the 26-neighbourhood (twice), are cut in two by 1-D two-means (Otsu);
+  /// each side (at least 30 voxels and voxel_min_segment_size points) gets its own plane fit; the
+  /// split is made when the two planes are within 10 degrees, the border between the sides has at
+  /// least 20 voxel pairs, and the mean distance of each side's border voxels from the other
+  /// side's plane (the gap between two parallel planes; about 0 for a bend or a curved surface,
+  /// whose side planes meet at the border) is at least this. Each side is re-labelled by
+  /// connected components; sides are tested again (at most 2 levels), and the merge passes do
+  /// not join two sides of one split again.
+  double voxel_split_step = 0.0;
 
   /// The paper's rule everywhere (method points): the defaults above without the voxel method.
   static SegmentationParams paper() {

@@ -107,6 +107,8 @@ inline void validate(const SegmentationParams& params) {
     fail("voxel_layer_overlap", "must be in [0, 1] (0: off)");
   if (!(params.voxel_merge_region_step >= 0.0 && params.voxel_merge_region_step < 1.0))
     fail("voxel_merge_region_step", "must be in [0, 1) metres (0: off)");
+  if (!(params.voxel_split_step >= 0.0 && params.voxel_split_step < 1.0))
+    fail("voxel_split_step", "must be in [0, 1) metres (0: off)");
 }
 
 inline GrowthMethod resolve_method(const Scene& scene, const SegmentationParams& params) {

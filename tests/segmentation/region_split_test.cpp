@@ -1,0 +1,152 @@
+// Tests of the split of grown regions (SegmentationParams::voxel_split_step, session 6): a floor
+// whose two halves are parallel planes 12 mm apart, joined by a gentle ramp that the growth
+// crosses, is one segment without the split and two with it (and the merge passes do not join
+// them again); a flat noisy floor and a gently curved surface stay one segment; the output is
+// deterministic and does not depend on the number of threads.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "scenelab/segmentation/segmentation.hpp"
+
+namespace scenelab {
+namespace {
+
+/// Deterministic noise in [-a, a] (splitmix64 of the index).
+float noise(std::uint64_t i, float a) {
+  std::uint64_t z = i + 0x9E3779B97F4A7C15ull;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  z ^= z >> 31;
+  return a * (2.0f * static_cast<float>(z >> 11) / static_cast<float>(1ull << 53) - 1.0f);
+}
+
+/// A 1.2 m x 0.6 m grey surface (points every 5 mm) seen from 1.3 m above its centre, of height
+/// z(x) and with noise of +-noise_mm along z.
+template <class Height>
+Scene surface(Height z, float noise_mm) {
+  Scene s;
+  s.sensor_origin = Eigen::Vector3d(0.6, 0.3, 1.3);
+  std::uint64_t k = 0;
+  for (int i = 0; i < 240; ++i)
+    for (int j = 0; j < 120; ++j, ++k) {
+      const float x = 0.0025f + 0.005f * static_cast<float>(i);
+      const float y = 0.0025f + 0.005f * static_cast<float>(j);
+      s.xyz.emplace_back(x, y, z(x) + noise(k, 0.001f * noise_mm));
+      s.rgb.push_back(Rgb{128, 128, 128});
+    }
+  return s;
+}
+
+/// Two parallel planes 12 mm apart (x < 0.57 m at 0, x > 0.63 m at 12 mm), a linear ramp between.
+float stepped(float x) { return 0.012f * std::clamp((x - 0.57f) / 0.06f, 0.0f, 1.0f); }
+
+void check_coverage(const Scene& s, const Segmentation& seg) {
+  ASSERT_EQ(seg.segment.size(), s.size());
+  std::vector<int> count(static_cast<std::size_t>(seg.num_segments), 0);
+  for (std::int32_t l : seg.segment) {
+    ASSERT_NE(l, kNone);
+    ASSERT_LT(l, seg.num_segments);
+    ++count[static_cast<std::size_t>(l)];
+  }
+  EXPECT_EQ(count, seg.segment_size);
+}
+
+/// The largest segment's share of the points with x in [x0, x1).
+double majority_share(const Scene& s, const Segmentation& seg, float x0, float x1,
+                      std::int32_t& label) {
+  std::vector<int> count(static_cast<std::size_t>(seg.num_segments), 0);
+  int total = 0;
+  for (std::size_t p = 0; p < s.size(); ++p)
+    if (s.xyz[p].x() >= x0 && s.xyz[p].x() < x1) {
+      ++count[static_cast<std::size_t>(seg.segment[p])];
+      ++total;
+    }
+  const auto it = std::max_element(count.begin(), count.end());
+  label = static_cast<std::int32_t>(it - count.begin());
+  return total > 0 ? static_cast<double>(*it) / total : 0.0;
+}
+
+TEST(VoxelRegionSplit, TwoParallelPlanesAreSplit) {
+  const Scene s = surface(stepped, 1.0f);
+  SegmentationParams prm = SegmentationParams::fused_scene();
+  prm.voxel_split_step = 0.0;  // off (the default): the growth crosses the ramp
+  const Segmentation off = segment_scene(s, prm);
+  check_coverage(s, off);
+  EXPECT_EQ(off.num_segments, 1);
+  prm.voxel_split_step = 0.006;
+  const Segmentation on = segment_scene(s, prm);
+  check_coverage(s, on);
+  std::int32_t low = kNone, high = kNone;
+  // Each plane (away from the ramp) lies in one segment, and the two are different.
+  EXPECT_GT(majority_share(s, on, 0.0f, 0.54f, low), 0.98);
+  EXPECT_GT(majority_share(s, on, 0.66f, 1.2f, high), 0.98);
+  EXPECT_NE(low, high);
+  EXPECT_GE(on.num_segments, 2);
+  EXPECT_LE(on.num_segments, 3);
+  // A gap test above the step keeps the region whole.
+  prm.voxel_split_step = 0.02;
+  EXPECT_EQ(segment_scene(s, prm).num_segments, 1);
+}
+
+TEST(VoxelRegionSplit, FlatNoisyPlaneIsNotSplit) {
+  const Scene s = surface([](float) { return 0.0f; }, 3.0f);
+  SegmentationParams prm = SegmentationParams::fused_scene();
+  prm.voxel_split_step = 0.006;
+  const Segmentation on = segment_scene(s, prm);
+  check_coverage(s, on);
+  EXPECT_EQ(on.num_segments, 1);
+  // Even with a gap limit far below the noise, nothing is split (the gap of a noise split is
+  // about 0).
+  prm.voxel_split_step = 0.001;
+  EXPECT_EQ(segment_scene(s, prm).num_segments, 1);
+}
+
+TEST(VoxelRegionSplit, GentlyCurvedSurfaceIsNotSplit) {
+  // A cylinder of radius 2 m about an axis along y through (0.6, *, -2): 1.2 m wide, 90 mm of
+  // sagitta, normals within 17.5 degrees of vertical.
+  const auto arc = [](float x) {
+    const float u = x - 0.6f;
+    return std::sqrt(4.0f - u * u) - 2.0f;
+  };
+  const Scene s = surface(arc, 1.0f);
+  SegmentationParams prm = SegmentationParams::fused_scene();
+  const Segmentation off = segment_scene(s, prm);
+  check_coverage(s, off);
+  ASSERT_EQ(off.num_segments, 1);
+  prm.voxel_split_step = 0.006;
+  const Segmentation on = segment_scene(s, prm);
+  check_coverage(s, on);
+  EXPECT_EQ(on.num_segments, 1);
+}
+
+TEST(VoxelRegionSplit, DeterministicAndThreadIndependent) {
+  const Scene s = surface(stepped, 2.0f);
+  SegmentationParams prm = SegmentationParams::fused_scene();
+  prm.voxel_split_step = 0.006;
+  prm.threads = 1;
+  const Segmentation a = segment_scene(s, prm);
+  const Segmentation b = segment_scene(s, prm);
+  prm.threads = 2;
+  const Segmentation c = segment_scene(s, prm);
+  EXPECT_EQ(a.segment, b.segment);
+  EXPECT_EQ(a.segment, c.segment);
+  EXPECT_GE(a.num_segments, 2);
+}
+
+TEST(VoxelRegionSplit, BadParameter) {
+  const Scene s = surface(stepped, 1.0f);
+  SegmentationParams prm = SegmentationParams::fused_scene();
+  prm.voxel_split_step = -0.001;
+  EXPECT_THROW(segment_scene(s, prm), InvalidArgument);
+  prm.voxel_split_step = 1.0;
+  EXPECT_THROW(segment_scene(s, prm), InvalidArgument);
+  prm.voxel_split_step = std::nan("");
+  EXPECT_THROW(segment_scene(s, prm), InvalidArgument);
+}
+
+}  // namespace
+}  // namespace scenelab
