@@ -6,6 +6,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -354,7 +355,9 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params,
   constexpr int kMaxDepth = 2;
   // The gap must be at least kGapPerRms times the larger side's rms about its own plane (a
   // curved surface cut in two leaves sides that are far from planar).
-  constexpr double kGapPerRms = 4.0;
+  constexpr double kGapPerRms = 0.0;
+  constexpr int kBandMin = 2, kBandMax = 5;
+  constexpr double kTile = 0.15, kMinTileVoxels = 8.0;
   const double cos_parallel = std::cos(kParallelDeg * M_PI / 180);
   const std::int64_t min_side_points = params.voxel_min_segment_size;
   // Voxels of each rank, in voxel order.
@@ -387,7 +390,9 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params,
   std::vector<double> smooth;
   std::vector<std::uint32_t> order, stack;
   std::vector<std::uint8_t> side;
-  std::vector<std::int32_t> comp;
+  std::vector<std::int32_t> comp, hop;
+  std::vector<std::uint64_t> tile;
+  std::unordered_map<std::uint64_t, std::array<PlaneSums, 2>> tiles;
   const bool debug = std::getenv("SCENELAB_SPLIT_DEBUG") != nullptr;
   for (std::size_t w = 0; w < work.size(); ++w) {
     // (work grows while it is walked: copy what is needed.)
@@ -461,26 +466,94 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params,
       sides[side[i]].add(xs[i], vx.normal[region[i]].cast<double>());
       points[side[i]] += vx.count[region[i]];
     }
-    double gap = 0.0, cosang = 0.0, rms = 0.0;
+    double gap = 0.0, cosang = 0.0, rms = 0.0, bandm = 0.0;
     int pairs = 0;
     if (split && points[0] >= min_side_points && points[1] >= min_side_points) {
-      const PlaneFit fs[2] = {sides[0].fit(), sides[1].fit()};
-      cosang = fs[0].normal.dot(fs[1].normal);
-      // Each side's planarity: the rms of its smoothed centroids about its own plane.
-      double r2[2] = {0.0, 0.0};
+      // Each side's surface next to the border, locally: the border voxels are grouped in tiles
+      // of kTile metres; every voxel kBandMin to kBandMax hops (within its side) from the border
+      // belongs to the tile of the border voxel it was reached from, and each tile gets a plane
+      // fit per side from the raw centroids of these band voxels. So the mixed voxels at the
+      // border play no part, a curved surface is fit by its tangent planes at the border (which
+      // meet there: no gap) and two parallel surfaces by themselves.
+      hop.assign(n, -1);
+      tile.assign(n, 0);
+      stack.clear();
+      const double inv_tile = 1.0 / kTile;
+      // A border voxel's tile: that of its own centroid on side 0, that of its first side-0
+      // neighbour's on side 1 (so both sides' bands along one stretch of border share tiles).
+      const auto tile_of = [&](const Eigen::Vector3f& x) {
+        const auto cell = [&](float c) {
+          return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(c * inv_tile)) +
+                                            (1 << 20)) &
+                 0x1fffffu;
+        };
+        return (cell(x.x()) << 42) | (cell(x.y()) << 21) | cell(x.z());
+      };
       for (std::size_t i = 0; i < n; ++i) {
-        const double o = fs[side[i]].normal.dot(xs[i] - fs[side[i]].mean);
+        const std::uint32_t v = region[i];
+        for (std::uint32_t k = vx.nb_begin[v]; k < vx.nb_begin[v + 1]; ++k) {
+          const std::int32_t j = local[vx.nb[k]];
+          if (j >= 0 && side[static_cast<std::size_t>(j)] != side[i]) {
+            hop[i] = 0;
+            tile[i] = tile_of(side[i] == 0 ? vx.centroid[v] : vx.centroid[vx.nb[k]]);
+            stack.push_back(static_cast<std::uint32_t>(i));
+            break;
+          }
+        }
+      }
+      tiles.clear();
+      for (std::size_t head = 0; head < stack.size(); ++head) {
+        const std::uint32_t u = stack[head];
+        if (hop[u] >= kBandMin)
+          tiles[tile[u]][side[u]].add((vx.centroid[region[u]] - origin).cast<double>(),
+                                      vx.normal[region[u]].cast<double>());
+        if (hop[u] == kBandMax) continue;
+        const std::uint32_t v = region[u];
+        for (std::uint32_t k = vx.nb_begin[v]; k < vx.nb_begin[v + 1]; ++k) {
+          const std::int32_t j = local[vx.nb[k]];
+          if (j < 0 || hop[static_cast<std::size_t>(j)] >= 0 ||
+              side[static_cast<std::size_t>(j)] != side[u])
+            continue;
+          hop[static_cast<std::size_t>(j)] = hop[u] + 1;
+          tile[static_cast<std::size_t>(j)] = tile[u];
+          stack.push_back(static_cast<std::uint32_t>(j));
+        }
+      }
+      struct TileFit {
+        PlaneFit f[2];
+        bool ok = false;
+      };
+      std::unordered_map<std::uint64_t, TileFit> fits;
+      for (const auto& [key, t] : tiles) {
+        TileFit& tf = fits[key];
+        tf.ok = std::min(t[0].m, t[1].m) >= kMinTileVoxels;
+        if (!tf.ok) continue;
+        tf.f[0] = t[0].fit();
+        tf.f[1] = t[1].fit();
+        bandm += std::min(t[0].m, t[1].m);
+      }
+      // Each side's planarity (printed only): the rms of its smoothed centroids about its plane.
+      double r2[2] = {0.0, 0.0};
+      const PlaneFit ws[2] = {sides[0].fit(), sides[1].fit()};
+      for (std::size_t i = 0; i < n; ++i) {
+        const double o = ws[side[i]].normal.dot(xs[i] - ws[side[i]].mean);
         r2[side[i]] += o * o;
       }
       rms = std::sqrt(std::max(r2[0] / sides[0].m, r2[1] / sides[1].m));
-      // The gap between the two planes at the border: at the midpoint x of every border pair,
-      // the offset of side 1's plane minus side 0's along the region's normal (0 for a bend,
-      // whose side planes meet at the border; the step for two parallel surfaces).
-      const double sa = fs[0].normal.dot(f.normal) < 0.0 ? -1.0 : 1.0;
-      const double sb = fs[1].normal.dot(f.normal) < 0.0 ? -1.0 : 1.0;
+      // The gap between the two sides' planes at the border: at the midpoint x of every border
+      // pair whose tile has both fits, the height of side 1's plane over side 0's along the
+      // region's normal (about 0 for a bend or a curved surface; the step for two parallel
+      // surfaces). sa n0 . (x - m0) is x's height above side 0's plane, -sb n1 . (x - m1) side 1's
+      // plane's height above x.
       double sum = 0.0;
       for (std::size_t i = 0; i < n; ++i) {
         if (side[i] != 0) continue;
+        const auto it = fits.find(tile[i]);
+        if (it == fits.end() || !it->second.ok) continue;
+        const PlaneFit* fs = it->second.f;
+        const double sa = fs[0].normal.dot(f.normal) < 0.0 ? -1.0 : 1.0;
+        const double sb = fs[1].normal.dot(f.normal) < 0.0 ? -1.0 : 1.0;
+        const double c = std::abs(fs[0].normal.dot(fs[1].normal));
         const std::uint32_t v = region[i];
         const Eigen::Vector3d xa = (vx.centroid[v] - origin).cast<double>();
         for (std::uint32_t k = vx.nb_begin[v]; k < vx.nb_begin[v + 1]; ++k) {
@@ -488,13 +561,16 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params,
           if (j < 0 || side[static_cast<std::size_t>(j)] != 1) continue;
           const Eigen::Vector3d x = 0.5 * (xa + (vx.centroid[vx.nb[k]] - origin).cast<double>());
           sum += sa * fs[0].normal.dot(x - fs[0].mean) - sb * fs[1].normal.dot(x - fs[1].mean);
+          cosang += c;
           ++pairs;
         }
       }
-      // sa n0 . (x - m0) is x's height above side 0's plane: side 1's plane lies above x by
-      // -sb n1 . (x - m1), so their sum is the height of plane 1 over plane 0 at x.
-      if (pairs > 0) gap = sum / pairs;
-      split = std::abs(cosang) >= cos_parallel && pairs >= kMinBorderPairs && gap >= min_gap &&
+      if (pairs > 0) {
+        gap = sum / pairs;
+        cosang /= pairs;
+      }
+      split = std::abs(cosang) >= cos_parallel && pairs >= kMinBorderPairs &&
+              bandm >= static_cast<double>(kMinSideVoxels) && gap >= min_gap &&
               gap >= kGapPerRms * rms;
     } else {
       split = false;
@@ -504,10 +580,10 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params,
       for (std::uint32_t v : region) depth_mean += vx.depth[v];
       std::fprintf(stderr,
                    "split? rank %d depth %d voxels %zu points %lld/%lld pairs %d angle %.1f gap "
-                   "%.4f rms %.4f d %.2f at (%.2f %.2f %.2f) n (%.2f %.2f %.2f) -> %s\n",
+                   "%.4f rms %.4f band %.0f d %.2f at (%.2f %.2f %.2f) n (%.2f %.2f %.2f) -> %s\n",
                    rank, depth, n, static_cast<long long>(points[0]),
                    static_cast<long long>(points[1]), pairs,
-                   std::acos(std::min(1.0, std::abs(cosang))) * 180 / M_PI, gap, rms,
+                   std::acos(std::min(1.0, std::abs(cosang))) * 180 / M_PI, gap, rms, bandm,
                    depth_mean / static_cast<double>(n), f.mean.x() + origin.x(),
                    f.mean.y() + origin.y(), f.mean.z() + origin.z(), f.normal.x(), f.normal.y(),
                    f.normal.z(), split ? "SPLIT" : "no");
