@@ -8,8 +8,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <limits>
 #include <numeric>
 #include <unordered_map>
@@ -353,10 +351,15 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params,
   constexpr int kMinBorderPairs = 20;
   constexpr double kParallelDeg = 10.0;
   constexpr int kMaxDepth = 2;
-  // The gap must be at least kGapPerRms times the larger side's rms about its own plane (a
-  // curved surface cut in two leaves sides that are far from planar).
-  constexpr double kGapPerRms = 0.0;
   constexpr int kBandMin = 2, kBandMax = 5;
+  constexpr int kPlaneRounds = 10;
+  // A split leaves one piece per side (kMaxPieces = 2 components of at least kMinSideVoxels voxels)
+  // and at most kMaxFragmentShare of the region's voxels in smaller ones; the gap is at most
+  // kMaxGapPerTau tau(d); at most kMaxTouchingShare of the smaller side's voxels touch the other.
+  constexpr int kMaxPieces = 2;
+  constexpr double kMaxFragmentShare = 0.05;
+  constexpr double kMaxGapPerTau = 0.7;
+  constexpr double kMaxTouchingShare = 0.35;
   constexpr double kTile = 0.15, kMinTileVoxels = 8.0;
   const double cos_parallel = std::cos(kParallelDeg * M_PI / 180);
   const std::int64_t min_side_points = params.voxel_min_segment_size;
@@ -393,7 +396,6 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params,
   std::vector<std::int32_t> comp, hop;
   std::vector<std::uint64_t> tile;
   std::unordered_map<std::uint64_t, std::array<PlaneSums, 2>> tiles;
-  const bool debug = std::getenv("SCENELAB_SPLIT_DEBUG") != nullptr;
   for (std::size_t w = 0; w < work.size(); ++w) {
     // (work grows while it is walked: copy what is needed.)
     const std::vector<std::uint32_t> region = work[w].voxels;
@@ -460,13 +462,50 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params,
     bool split = cut > 0;
     side.assign(n, 0);
     for (std::size_t k = cut; k < n; ++k) side[order[k]] = 1;
+    // Two parallel planes (one normal, two offsets) fit to the smoothed centroids, from the
+    // two-means cut: the normal is the smallest eigenvector of the pooled within-side scatter,
+    // each voxel goes to the nearer plane; at most kPlaneRounds rounds (a tilt of the region, from
+    // the sensor's distortion, would otherwise move the cut away from the step).
+    for (int round = 0; split && round < kPlaneRounds; ++round) {
+      Eigen::Vector3d mean[2] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+      double m[2] = {0.0, 0.0};
+      for (std::size_t i = 0; i < n; ++i) {
+        mean[side[i]] += xs[i];
+        m[side[i]] += 1.0;
+      }
+      if (m[0] < static_cast<double>(kMinSideVoxels) || m[1] < static_cast<double>(kMinSideVoxels))
+        break;
+      mean[0] /= m[0];
+      mean[1] /= m[1];
+      Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+      for (std::size_t i = 0; i < n; ++i) {
+        const Eigen::Vector3d d = xs[i] - mean[side[i]];
+        scatter += d * d.transpose();
+      }
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
+      solver.computeDirect(scatter);
+      Eigen::Vector3d pn = solver.eigenvectors().col(0);
+      if (!pn.allFinite() || pn.squaredNorm() < 0.5) break;
+      if (pn.dot(f.normal) < 0.0) pn = -pn;
+      pn.normalize();
+      const double d0 = pn.dot(mean[0]), d1 = pn.dot(mean[1]);
+      if (!(d1 > d0)) break;
+      const double mid = 0.5 * (d0 + d1);
+      bool changed = false;
+      for (std::size_t i = 0; i < n; ++i) {
+        const std::uint8_t s_new = pn.dot(xs[i]) >= mid ? 1 : 0;
+        changed |= s_new != side[i];
+        side[i] = s_new;
+      }
+      if (!changed) break;
+    }
     PlaneSums sides[2];
     std::int64_t points[2] = {0, 0};
     for (std::size_t i = 0; i < n && split; ++i) {
       sides[side[i]].add(xs[i], vx.normal[region[i]].cast<double>());
       points[side[i]] += vx.count[region[i]];
     }
-    double gap = 0.0, cosang = 0.0, rms = 0.0, bandm = 0.0;
+    double gap = 0.0, bandm = 0.0;
     int pairs = 0;
     if (split && points[0] >= min_side_points && points[1] >= min_side_points) {
       // Each side's surface next to the border, locally: the border voxels are grouped in tiles
@@ -532,14 +571,8 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params,
         tf.f[1] = t[1].fit();
         bandm += std::min(t[0].m, t[1].m);
       }
-      // Each side's planarity (printed only): the rms of its smoothed centroids about its plane.
-      double r2[2] = {0.0, 0.0};
       const PlaneFit ws[2] = {sides[0].fit(), sides[1].fit()};
-      for (std::size_t i = 0; i < n; ++i) {
-        const double o = ws[side[i]].normal.dot(xs[i] - ws[side[i]].mean);
-        r2[side[i]] += o * o;
-      }
-      rms = std::sqrt(std::max(r2[0] / sides[0].m, r2[1] / sides[1].m));
+      const double whole_cos = std::abs(ws[0].normal.dot(ws[1].normal));
       // The gap between the two sides' planes at the border: at the midpoint x of every border
       // pair whose tile has both fits, the height of side 1's plane over side 0's along the
       // region's normal (about 0 for a bend or a curved surface; the step for two parallel
@@ -553,7 +586,6 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params,
         const PlaneFit* fs = it->second.f;
         const double sa = fs[0].normal.dot(f.normal) < 0.0 ? -1.0 : 1.0;
         const double sb = fs[1].normal.dot(f.normal) < 0.0 ? -1.0 : 1.0;
-        const double c = std::abs(fs[0].normal.dot(fs[1].normal));
         const std::uint32_t v = region[i];
         const Eigen::Vector3d xa = (vx.centroid[v] - origin).cast<double>();
         for (std::uint32_t k = vx.nb_begin[v]; k < vx.nb_begin[v + 1]; ++k) {
@@ -561,43 +593,47 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params,
           if (j < 0 || side[static_cast<std::size_t>(j)] != 1) continue;
           const Eigen::Vector3d x = 0.5 * (xa + (vx.centroid[vx.nb[k]] - origin).cast<double>());
           sum += sa * fs[0].normal.dot(x - fs[0].mean) - sb * fs[1].normal.dot(x - fs[1].mean);
-          cosang += c;
           ++pairs;
         }
       }
       if (pairs > 0) {
         gap = sum / pairs;
-        cosang /= pairs;
       }
-      split = std::abs(cosang) >= cos_parallel && pairs >= kMinBorderPairs &&
-              bandm >= static_cast<double>(kMinSideVoxels) && gap >= min_gap &&
-              gap >= kGapPerRms * rms;
+      // Layers of one surface (registration error) interleave: most voxels of the smaller side
+      // touch the other side. Two surfaces side by side meet along a border line.
+      double touching[2] = {0.0, 0.0};
+      for (std::size_t i = 0; i < n; ++i)
+        if (hop[i] == 0) touching[side[i]] += 1.0;
+      const int small_side = sides[0].m <= sides[1].m ? 0 : 1;
+      const double share = touching[small_side] / sides[small_side].m;
+      // A gap above kMaxGapPerTau tau(d) at the region's mean depth is the sensor's (terraces of
+      // the disparity quantization and registration layers of far walls), not a 1-2 cm step
+      // between two faces.
+      double dsum = 0.0;
+      for (std::uint32_t v : region) dsum += vx.depth[v];
+      const double dm = dsum / static_cast<double>(n);
+      const double max_gap =
+          kMaxGapPerTau * (params.voxel_step_base + params.voxel_step_per_d2 * dm * dm);
+      split = gap <= max_gap && share <= kMaxTouchingShare && whole_cos >= cos_parallel &&
+              pairs >= kMinBorderPairs && bandm >= static_cast<double>(kMinSideVoxels) &&
+              gap >= min_gap;
     } else {
       split = false;
     }
-    if (debug && cut > 0) {
-      double depth_mean = 0.0;
-      for (std::uint32_t v : region) depth_mean += vx.depth[v];
-      std::fprintf(stderr,
-                   "split? rank %d depth %d voxels %zu points %lld/%lld pairs %d angle %.1f gap "
-                   "%.4f rms %.4f band %.0f d %.2f at (%.2f %.2f %.2f) n (%.2f %.2f %.2f) -> %s\n",
-                   rank, depth, n, static_cast<long long>(points[0]),
-                   static_cast<long long>(points[1]), pairs,
-                   std::acos(std::min(1.0, std::abs(cosang))) * 180 / M_PI, gap, rms, bandm,
-                   depth_mean / static_cast<double>(n), f.mean.x() + origin.x(),
-                   f.mean.y() + origin.y(), f.mean.z() + origin.z(), f.normal.x(), f.normal.y(),
-                   f.normal.z(), split ? "SPLIT" : "no");
-    }
+    // Connected components of each side within the region. A split that leaves several pieces
+    // per side or many small fragments cuts noise (terraces of the disparity quantization,
+    // interleaved layers), not two surfaces: exactly kMaxPieces components of at least
+    // kMinSideVoxels voxels and at most kMaxFragmentShare of the voxels in smaller ones.
+    std::vector<std::int32_t> comp_rank;
+    std::vector<std::vector<std::uint32_t>> comp_voxels;
+    int pieces = 0;
+    double fragments = 0.0;
     if (split) {
-      // Connected components of each side within the region; the first (holding the region's
-      // first voxel) keeps the rank, the others get new ranks in order of their first voxel.
       comp.assign(n, -1);
-      std::vector<std::int32_t> comp_rank;
-      std::vector<std::vector<std::uint32_t>> comp_voxels;
       for (std::size_t i = 0; i < n; ++i) {
         if (comp[i] >= 0) continue;
         const auto c = static_cast<std::int32_t>(comp_rank.size());
-        comp_rank.push_back(c == 0 ? rank : num_ranks++);
+        comp_rank.push_back(kNone);
         comp_voxels.emplace_back();
         comp[i] = c;
         stack.assign(1, static_cast<std::uint32_t>(i));
@@ -616,6 +652,21 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params,
           }
         }
       }
+      for (const auto& cv : comp_voxels) {
+        if (cv.size() >= kMinSideVoxels)
+          ++pieces;
+        else
+          fragments += static_cast<double>(cv.size());
+      }
+      fragments /= static_cast<double>(n);
+      split = pieces == kMaxPieces && fragments <= kMaxFragmentShare;
+      // The first component (holding the region's first voxel) keeps the rank, the others get
+      // new ranks in order of their first voxel.
+      if (split)
+        for (std::size_t c = 0; c < comp_rank.size(); ++c)
+          comp_rank[c] = c == 0 ? rank : num_ranks++;
+    }
+    if (split) {
       // Adjacent components of opposite sides, both of at least kMinSideVoxels voxels, are kept
       // apart.
       std::vector<std::uint64_t> seen;

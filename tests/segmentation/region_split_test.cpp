@@ -1,5 +1,5 @@
 // Tests of the split of grown regions (SegmentationParams::voxel_split_step, session 6): a floor
-// whose two halves are parallel planes 12 mm apart, joined by a gentle ramp that the growth
+// whose two halves are parallel planes 8 mm apart, joined by a gentle ramp that the growth
 // crosses, is one segment without the split and two with it (and the merge passes do not join
 // them again); a flat noisy floor and a gently curved surface stay one segment; the output is
 // deterministic and does not depend on the number of threads.
@@ -24,12 +24,12 @@ float noise(std::uint64_t i, float a) {
   return a * (2.0f * static_cast<float>(z >> 11) / static_cast<float>(1ull << 53) - 1.0f);
 }
 
-/// A 1.2 m x 0.6 m grey surface (points every 5 mm) seen from 1.3 m above its centre, of height
-/// z(x) and with noise of +-noise_mm along z.
+/// A 1.2 m x 0.6 m grey surface (points every 5 mm) seen from `above` metres above its centre,
+/// of height z(x) and with noise of +-noise_mm along z.
 template <class Height>
-Scene surface(Height z, float noise_mm) {
+Scene surface(Height z, float noise_mm, double above = 2.0) {
   Scene s;
-  s.sensor_origin = Eigen::Vector3d(0.6, 0.3, 1.3);
+  s.sensor_origin = Eigen::Vector3d(0.6, 0.3, above);
   std::uint64_t k = 0;
   for (int i = 0; i < 240; ++i)
     for (int j = 0; j < 120; ++j, ++k) {
@@ -41,8 +41,11 @@ Scene surface(Height z, float noise_mm) {
   return s;
 }
 
-/// Two parallel planes 12 mm apart (x < 0.57 m at 0, x > 0.63 m at 12 mm), a linear ramp between.
-float stepped(float x) { return 0.012f * std::clamp((x - 0.57f) / 0.06f, 0.0f, 1.0f); }
+/// Two parallel planes `step` metres apart (x < 0.57 m at 0, x > 0.63 m at `step`), a linear ramp
+/// between.
+float stepped(float x, float step = 0.008f) {
+  return step * std::clamp((x - 0.57f) / 0.06f, 0.0f, 1.0f);
+}
 
 void check_coverage(const Scene& s, const Segmentation& seg) {
   ASSERT_EQ(seg.segment.size(), s.size());
@@ -71,9 +74,11 @@ double majority_share(const Scene& s, const Segmentation& seg, float x0, float x
 }
 
 TEST(VoxelRegionSplit, TwoParallelPlanesAreSplit) {
-  const Scene s = surface(stepped, 1.0f);
+  // 8 mm apart, seen from 2 m (tau = 14 mm: the gap lies between 6 mm and 0.7 tau = 9.8 mm).
+  const Scene s = surface([](float x) { return stepped(x); }, 1.0f);
   SegmentationParams prm = SegmentationParams::fused_scene();
-  prm.voxel_split_step = 0.0;  // off (the default): the growth crosses the ramp
+  EXPECT_EQ(prm.voxel_split_step, 0.006);  // on by default (session 6)
+  prm.voxel_split_step = 0.0;              // off: the growth crosses the ramp
   const Segmentation off = segment_scene(s, prm);
   check_coverage(s, off);
   EXPECT_EQ(off.num_segments, 1);
@@ -88,8 +93,18 @@ TEST(VoxelRegionSplit, TwoParallelPlanesAreSplit) {
   EXPECT_GE(on.num_segments, 2);
   EXPECT_LE(on.num_segments, 3);
   // A gap test above the step keeps the region whole.
-  prm.voxel_split_step = 0.02;
+  prm.voxel_split_step = 0.009;
   EXPECT_EQ(segment_scene(s, prm).num_segments, 1);
+}
+
+/// A gap above 0.7 tau(d) is taken for the sensor's (disparity terraces, layers of far walls): a
+/// 12 mm step seen from 1.3 m (tau = 9.4 mm) is not split, the same step at 9 mm from 2 m is.
+TEST(VoxelRegionSplit, GapsAboveTheSensorLimitAreNotSplit) {
+  SegmentationParams prm = SegmentationParams::fused_scene();
+  const Scene near = surface([](float x) { return stepped(x, 0.012f); }, 1.0f, 1.3);
+  EXPECT_EQ(segment_scene(near, prm).num_segments, 1);
+  const Scene far = surface([](float x) { return stepped(x, 0.009f); }, 1.0f, 2.0);
+  EXPECT_GE(segment_scene(far, prm).num_segments, 2);
 }
 
 TEST(VoxelRegionSplit, FlatNoisyPlaneIsNotSplit) {
@@ -114,6 +129,7 @@ TEST(VoxelRegionSplit, GentlyCurvedSurfaceIsNotSplit) {
   };
   const Scene s = surface(arc, 1.0f);
   SegmentationParams prm = SegmentationParams::fused_scene();
+  prm.voxel_split_step = 0.0;
   const Segmentation off = segment_scene(s, prm);
   check_coverage(s, off);
   ASSERT_EQ(off.num_segments, 1);
@@ -124,7 +140,7 @@ TEST(VoxelRegionSplit, GentlyCurvedSurfaceIsNotSplit) {
 }
 
 TEST(VoxelRegionSplit, DeterministicAndThreadIndependent) {
-  const Scene s = surface(stepped, 2.0f);
+  const Scene s = surface([](float x) { return stepped(x); }, 2.0f);
   SegmentationParams prm = SegmentationParams::fused_scene();
   prm.voxel_split_step = 0.006;
   prm.threads = 1;
@@ -138,7 +154,7 @@ TEST(VoxelRegionSplit, DeterministicAndThreadIndependent) {
 }
 
 TEST(VoxelRegionSplit, BadParameter) {
-  const Scene s = surface(stepped, 1.0f);
+  const Scene s = surface([](float x) { return stepped(x); }, 1.0f);
   SegmentationParams prm = SegmentationParams::fused_scene();
   prm.voxel_split_step = -0.001;
   EXPECT_THROW(segment_scene(s, prm), InvalidArgument);

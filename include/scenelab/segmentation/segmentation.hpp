@@ -202,18 +202,22 @@ struct SegmentationParams {
   double voxel_merge_region_step = 0.0;
   /// Session 6, metres (0 turns it off): split grown regions made of two parallel surfaces, after
   /// the growth and before the merge pass. The growth can reach from one surface to a parallel one
-  /// 1-2 cm in front of it (cushion fronts proud of a sofa frame, a table top's edge over its
-  /// drawer fronts) through a ramp of mixed voxels that no per-pair tolerance refuses. Each grown
-  /// region of at least 2 x 30 voxels is tested: its voxels' offsets along the region's plane
-  /// normal, smoothed over the 26-neighbourhood (twice), are cut in two by 1-D two-means (Otsu);
-  /// each side (at least 30 voxels and voxel_min_segment_size points) gets its own plane fit; the
-  /// split is made when the two planes are within 10 degrees, the border between the sides has at
-  /// least 20 voxel pairs, and the mean distance of each side's border voxels from the other
-  /// side's plane (the gap between two parallel planes; about 0 for a bend or a curved surface,
-  /// whose side planes meet at the border) is at least this. Each side is re-labelled by
-  /// connected components; sides are tested again (at most 2 levels), and the merge passes do
-  /// not join two sides of one split again.
-  double voxel_split_step = 0.0;
+  /// about 1 cm in front of it (cushion fronts proud of a sofa frame) through a ramp of mixed
+  /// voxels that no per-pair tolerance refuses. Each grown region of at least 60 voxels: its
+  /// voxel centroids, smoothed over the region's 26-neighbourhood (twice), are cut in two by 1-D
+  /// two-means of their offsets along the mean voxel normal, refined as two parallel planes (one
+  /// normal, two offsets, each voxel to the nearer plane). The split is made when each side has at
+  /// least 30 voxels and voxel_min_segment_size points, their planes are within 10 degrees, at
+  /// most 35% of the smaller side's voxels touch the other (layers of one surface interleave),
+  /// and the gap at the border (the height of one side's plane over the other's at the border
+  /// pairs' midpoints, from plane fits to each side's voxels 2-5 hops from the border in 15 cm
+  /// tiles: about 0 for a bend or a curved surface, whose tangent planes meet at the border) lies
+  /// between this and 0.7 tau(d) (larger gaps are the sensor's: disparity terraces and layers of
+  /// far walls), over at least 20 border pairs; and when each side is one connected piece (at
+  /// most 5% of the region's voxels in fragments). Sides are tested again (2 levels); the merge
+  /// passes do not join the two sides of a split again. Tuned on the six tuning scenes: 6 mm
+  /// (docs/segmentation.md).
+  double voxel_split_step = 0.006;
 
   /// The paper's rule everywhere (method points): the defaults above without the voxel method.
   static SegmentationParams paper() {
