@@ -129,6 +129,26 @@ BENCHMARK(BM_Scenelab_FusedRoom1M_GraphOnly)
     ->UseRealTime()
     ->Iterations(3);
 
+// Session 6: the cost of the split of grown regions (voxel_split_step = 0: off).
+void BM_Scenelab_FusedRoom1M_NoSplit(benchmark::State& state) {
+  SegmentationParams p;
+  p.voxel_split_step = 0.0;
+  run_scenelab(state, fused_room_1m(), p);
+}
+void BM_Scenelab_SimOffice_NoSplit(benchmark::State& state) {
+  SegmentationParams p;
+  p.voxel_split_step = 0.0;
+  run_scenelab(state, sim_office(), p);
+}
+BENCHMARK(BM_Scenelab_FusedRoom1M_NoSplit)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(3);
+BENCHMARK(BM_Scenelab_SimOffice_NoSplit)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(3);
+
 }  // namespace
 }  // namespace scenelab
 

@@ -507,7 +507,49 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params,
     }
     double gap = 0.0, bandm = 0.0;
     int pairs = 0;
-    if (split && points[0] >= min_side_points && points[1] >= min_side_points) {
+    split = split && points[0] >= min_side_points && points[1] >= min_side_points;
+    // Connected components of each side within the region. A split that leaves several pieces
+    // per side or many small fragments cuts noise (terraces of the disparity quantization,
+    // interleaved layers), not two surfaces: exactly kMaxPieces components of at least
+    // kMinSideVoxels voxels and at most kMaxFragmentShare of the voxels in smaller ones.
+    std::vector<std::int32_t> comp_rank;
+    std::vector<std::vector<std::uint32_t>> comp_voxels;
+    int pieces = 0;
+    double fragments = 0.0;
+    if (split) {
+      comp.assign(n, -1);
+      for (std::size_t i = 0; i < n; ++i) {
+        if (comp[i] >= 0) continue;
+        const auto c = static_cast<std::int32_t>(comp_rank.size());
+        comp_rank.push_back(kNone);
+        comp_voxels.emplace_back();
+        comp[i] = c;
+        stack.assign(1, static_cast<std::uint32_t>(i));
+        while (!stack.empty()) {
+          const std::uint32_t u = stack.back();
+          stack.pop_back();
+          comp_voxels.back().push_back(region[u]);
+          const std::uint32_t v = region[u];
+          for (std::uint32_t k = vx.nb_begin[v]; k < vx.nb_begin[v + 1]; ++k) {
+            const std::int32_t j = local[vx.nb[k]];
+            if (j < 0 || comp[static_cast<std::size_t>(j)] >= 0 ||
+                side[static_cast<std::size_t>(j)] != side[u])
+              continue;
+            comp[static_cast<std::size_t>(j)] = c;
+            stack.push_back(static_cast<std::uint32_t>(j));
+          }
+        }
+      }
+      for (const auto& cv : comp_voxels) {
+        if (cv.size() >= kMinSideVoxels)
+          ++pieces;
+        else
+          fragments += static_cast<double>(cv.size());
+      }
+      fragments /= static_cast<double>(n);
+      split = pieces == kMaxPieces && fragments <= kMaxFragmentShare;
+    }
+    if (split) {
       // Each side's surface next to the border, locally: the border voxels are grouped in tiles
       // of kTile metres; every voxel kBandMin to kBandMax hops (within its side) from the border
       // belongs to the tile of the border voxel it was reached from, and each tile gets a plane
@@ -620,53 +662,10 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params,
     } else {
       split = false;
     }
-    // Connected components of each side within the region. A split that leaves several pieces
-    // per side or many small fragments cuts noise (terraces of the disparity quantization,
-    // interleaved layers), not two surfaces: exactly kMaxPieces components of at least
-    // kMinSideVoxels voxels and at most kMaxFragmentShare of the voxels in smaller ones.
-    std::vector<std::int32_t> comp_rank;
-    std::vector<std::vector<std::uint32_t>> comp_voxels;
-    int pieces = 0;
-    double fragments = 0.0;
     if (split) {
-      comp.assign(n, -1);
-      for (std::size_t i = 0; i < n; ++i) {
-        if (comp[i] >= 0) continue;
-        const auto c = static_cast<std::int32_t>(comp_rank.size());
-        comp_rank.push_back(kNone);
-        comp_voxels.emplace_back();
-        comp[i] = c;
-        stack.assign(1, static_cast<std::uint32_t>(i));
-        while (!stack.empty()) {
-          const std::uint32_t u = stack.back();
-          stack.pop_back();
-          comp_voxels.back().push_back(region[u]);
-          const std::uint32_t v = region[u];
-          for (std::uint32_t k = vx.nb_begin[v]; k < vx.nb_begin[v + 1]; ++k) {
-            const std::int32_t j = local[vx.nb[k]];
-            if (j < 0 || comp[static_cast<std::size_t>(j)] >= 0 ||
-                side[static_cast<std::size_t>(j)] != side[u])
-              continue;
-            comp[static_cast<std::size_t>(j)] = c;
-            stack.push_back(static_cast<std::uint32_t>(j));
-          }
-        }
-      }
-      for (const auto& cv : comp_voxels) {
-        if (cv.size() >= kMinSideVoxels)
-          ++pieces;
-        else
-          fragments += static_cast<double>(cv.size());
-      }
-      fragments /= static_cast<double>(n);
-      split = pieces == kMaxPieces && fragments <= kMaxFragmentShare;
       // The first component (holding the region's first voxel) keeps the rank, the others get
       // new ranks in order of their first voxel.
-      if (split)
-        for (std::size_t c = 0; c < comp_rank.size(); ++c)
-          comp_rank[c] = c == 0 ? rank : num_ranks++;
-    }
-    if (split) {
+      for (std::size_t c = 0; c < comp_rank.size(); ++c) comp_rank[c] = c == 0 ? rank : num_ranks++;
       // Adjacent components of opposite sides, both of at least kMinSideVoxels voxels, are kept
       // apart.
       std::vector<std::uint64_t> seen;
