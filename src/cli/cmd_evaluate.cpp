@@ -122,6 +122,11 @@ void add_common(CLI::App* cmd, CommonOptions& o) {
                   "with --stack-context: the raw edge feature holding the signed vertical\n"
                   "displacement (home: 37, the paper's E4); the neighbour aggregates are also\n"
                   "split into neighbours above and below (default -1: no split)");
+  cmd->add_option("--stack-test-scores", p.stack_test_scores,
+                  "with --stack-gbt or --stack-context: the test scenes' stacked columns from\n"
+                  "the trees refitted on all training scenes (refit, default) or the mean of\n"
+                  "the probabilities of the inner-fold trees that scored the training scenes\n"
+                  "(committee)");
   cmd->add_option("--gbt-depth-grid", p.boosted.depth_grid,
                   "boosted trees: depths tried by the inner cross-validation (default 2 4)");
   cmd->add_option(
@@ -201,6 +206,7 @@ void run_evaluate(const CommonOptions& o, bool json) {
   out["stack_gbt_only"] = p.stack_boosted_only;
   out["stack_context"] = p.stack_context;
   out["context_vertical_feature"] = p.context_vertical_feature;
+  out["stack_test_scores"] = p.stack_test_scores;
   out["features"] = p.features;
   out["label_space"] = attr ? "attributes" : "classes";
   out["folds"] = static_cast<int>(r.folds.size());

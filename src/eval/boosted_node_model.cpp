@@ -92,11 +92,18 @@ NodeRows node_rows(const SegmentDataset& dataset, const std::vector<int>& scenes
 void check_boosted_options(const ExperimentParams& params) {
   if (params.node_model != "mrf" && params.node_model != "gbt")
     throw InvalidArgument("node model must be mrf or gbt, got '" + params.node_model + "'");
+  if (params.stack_test_scores != "refit" && params.stack_test_scores != "committee")
+    throw InvalidArgument("stack test scores must be refit or committee, got '" +
+                          params.stack_test_scores + "'");
   // Stacked context on an MRF variant implies stacking.
   const bool stacking =
       params.stack_boosted || (params.stack_context && params.node_model == "mrf");
   if ((params.stack_boosted_real || params.stack_boosted_only) && !stacking)
     throw InvalidArgument("stack_boosted_real and stack_boosted_only need stack_boosted");
+  // Committee test scores replace the refitted trees wherever stacked scores are computed.
+  if (params.stack_test_scores == "committee" && !stacking && !params.stack_context)
+    throw InvalidArgument(
+        "stack test scores 'committee' needs stacked scores (stack_boosted or stack_context)");
   if (params.context_vertical_feature < -1 ||
       (params.context_vertical_feature >= 0 && !params.stack_context))
     throw InvalidArgument("context vertical feature must be -1 or, with stack_context, >= 0; got " +
@@ -182,10 +189,12 @@ BoostedTrees fit_on_rows(const SceneRows& rows, const std::vector<int>& which, i
   return fit_boosted_trees(x, labels, K, tree_params(params, max_depth, rounds));
 }
 
-// The inner K-fold selection over depth_grid x rounds_grid on the scenes of `rows`.
+// The inner K-fold selection over depth_grid x rounds_grid on the scenes of `rows`. `members`
+// (optional) receives the inner models at the chosen depth, in inner-fold order: the ones whose
+// staged predictions at the chosen rounds are the out-of-fold scores.
 BoostedSelection select_on_rows(const SceneRows& rows, int K, const ExperimentParams& params,
                                 const std::vector<int>& depth_grid, std::vector<int> rounds,
-                                const char* level) {
+                                const char* level, std::vector<BoostedTrees>* members = nullptr) {
   const int n = static_cast<int>(rows.x.size());
   const int k = std::min(params.boosted.inner_folds, n);
   if (k < 2) throw InvalidArgument("boosted trees: inner cross-validation needs 2 training scenes");
@@ -195,18 +204,20 @@ BoostedSelection select_on_rows(const SceneRows& rows, int K, const ExperimentPa
   // Per (depth, inner fold) the inner model's log-probabilities at every staged round count for
   // the held-out scenes: oof[(d * R + r) * n + scene].
   std::vector<Eigen::MatrixXd> oof(static_cast<std::size_t>(D * R * n));
+  std::vector<BoostedTrees> models(members ? static_cast<std::size_t>(D * k) : 0);
   const int threads = std::max(1, params.train.threads);
   run_jobs(D * k, threads, [&](int job) {
     const int d = job / k, f = job % k;
     std::vector<int> inner_train, held;
     for (int s = 0; s < n; ++s)
       (s >= f * n / k && s < (f + 1) * n / k ? held : inner_train).push_back(s);
-    const BoostedTrees model = fit_on_rows(rows, inner_train, K, params,
-                                           depth_grid[static_cast<std::size_t>(d)], rounds.back());
+    BoostedTrees model = fit_on_rows(rows, inner_train, K, params,
+                                     depth_grid[static_cast<std::size_t>(d)], rounds.back());
     for (int s : held)
       for (int r = 0; r < R; ++r)
         oof[static_cast<std::size_t>((d * R + r) * n + s)] = model.predict_log_proba(
             rows.x[static_cast<std::size_t>(s)], rounds[static_cast<std::size_t>(r)]);
+    if (members) models[static_cast<std::size_t>(job)] = std::move(model);
   });
   BoostedSelection out;
   double best = -1.0;
@@ -245,6 +256,12 @@ BoostedSelection select_on_rows(const SceneRows& rows, int K, const ExperimentPa
     if (lp.cols() != K) throw InvalidArgument("boosted trees: inner model has the wrong classes");
     out.out_of_fold_log_proba.push_back(std::move(lp));
   }
+  if (members) {
+    const int d = best_g / R;
+    members->clear();
+    for (int f = 0; f < k; ++f)
+      members->push_back(std::move(models[static_cast<std::size_t>(d * k + f)]));
+  }
   return out;
 }
 
@@ -257,6 +274,19 @@ BoostedSelection select_boosted_trees(const SegmentDataset& dataset, const std::
     throw InvalidArgument("boosted trees: inner cross-validation needs 2 training scenes");
   return select_on_rows(scene_rows_of(dataset, train, params), dataset.label_set.size(), params,
                         params.boosted.depth_grid, params.boosted.rounds_grid, "level 1");
+}
+
+Eigen::MatrixXd committee_log_proba(const std::vector<BoostedTrees>& models,
+                                    const Eigen::MatrixXd& x, int rounds) {
+  if (models.empty()) throw InvalidArgument("committee of boosted trees without members");
+  std::vector<Eigen::MatrixXd> lp;
+  for (const BoostedTrees& m : models) lp.push_back(m.predict_log_proba(x, rounds));
+  // log mean_m p_m = max_m l_m + log(mean_m exp(l_m - max_m l_m)), per entry.
+  Eigen::MatrixXd mx = lp[0];
+  for (std::size_t m = 1; m < lp.size(); ++m) mx = mx.cwiseMax(lp[m]);
+  Eigen::MatrixXd sum = Eigen::MatrixXd::Zero(x.rows(), mx.cols());
+  for (const Eigen::MatrixXd& l : lp) sum.array() += (l - mx).array().exp();
+  return mx.array() + (sum.array() / static_cast<double>(lp.size())).log();
 }
 
 Eigen::MatrixXd context_features(const SegmentScene& scene, const Eigen::MatrixXd& x,
@@ -397,17 +427,24 @@ StackedScores stacked_scores(const SegmentDataset& dataset, const std::vector<in
   const SceneRows rows = scene_rows_of(dataset, train, params);
   std::vector<int> all(train.size());
   for (std::size_t t = 0; t < train.size(); ++t) all[t] = static_cast<int>(t);
+  // Committee test scores: the test scenes are scored by the inner models of each level's
+  // out-of-fold scores (their probabilities averaged), and nothing is refitted on all of train.
+  const bool committee = params.stack_test_scores == "committee";
+  std::vector<BoostedTrees> members1, members2;
   // Level 1: the selection (or the fixed choice, one candidate) gives the out-of-fold scores.
-  out.level1 = fixed ? select_on_rows(rows, K, params, {fixed->depth}, {fixed->rounds}, "level 1")
-                     : select_on_rows(rows, K, params, b.depth_grid, b.rounds_grid, "level 1");
+  out.level1 = fixed ? select_on_rows(rows, K, params, {fixed->depth}, {fixed->rounds}, "level 1",
+                                      committee ? &members1 : nullptr)
+                     : select_on_rows(rows, K, params, b.depth_grid, b.rounds_grid, "level 1",
+                                      committee ? &members1 : nullptr);
   out.choice.depth = out.level1.max_depth;
   out.choice.rounds = out.level1.rounds;
-  const BoostedTrees model1 =
-      fit_on_rows(rows, all, K, params, out.choice.depth, out.choice.rounds);
+  BoostedTrees model1;
+  if (!committee) model1 = fit_on_rows(rows, all, K, params, out.choice.depth, out.choice.rounds);
   std::vector<Eigen::MatrixXd> test_x;
   for (int s : test) {
     NodeRows r = node_rows(dataset, {s}, params, false);
-    out.test.push_back(model1.predict_log_proba(r.x));
+    out.test.push_back(committee ? committee_log_proba(members1, r.x, out.choice.rounds)
+                                 : model1.predict_log_proba(r.x));
     test_x.push_back(std::move(r.x));
   }
   if (!params.stack_context) {
@@ -424,16 +461,23 @@ StackedScores stacked_scores(const SegmentDataset& dataset, const std::vector<in
                                      out.level1.out_of_fold_log_proba[t], vf, bins));
     ctx.labels.push_back(rows.labels[t]);
   }
-  out.level2 = fixed ? select_on_rows(ctx, K, params, {fixed->context_depth},
-                                      {fixed->context_rounds}, "level 2")
-                     : select_on_rows(ctx, K, params, b.depth_grid, b.rounds_grid, "level 2");
+  out.level2 = fixed
+                   ? select_on_rows(ctx, K, params, {fixed->context_depth}, {fixed->context_rounds},
+                                    "level 2", committee ? &members2 : nullptr)
+                   : select_on_rows(ctx, K, params, b.depth_grid, b.rounds_grid, "level 2",
+                                    committee ? &members2 : nullptr);
   out.choice.context_depth = out.level2.max_depth;
   out.choice.context_rounds = out.level2.rounds;
-  const BoostedTrees model2 =
-      fit_on_rows(ctx, all, K, params, out.choice.context_depth, out.choice.context_rounds);
-  for (std::size_t t = 0; t < test.size(); ++t)
-    out.test[t] = model2.predict_log_proba(context_features(
-        dataset.scenes[static_cast<std::size_t>(test[t])], test_x[t], out.test[t], vf, bins));
+  BoostedTrees model2;
+  if (!committee)
+    model2 = fit_on_rows(ctx, all, K, params, out.choice.context_depth, out.choice.context_rounds);
+  for (std::size_t t = 0; t < test.size(); ++t) {
+    // Level 2's test inputs hold level 1's test scores (full model or committee, as above).
+    const Eigen::MatrixXd cx = context_features(dataset.scenes[static_cast<std::size_t>(test[t])],
+                                                test_x[t], out.test[t], vf, bins);
+    out.test[t] = committee ? committee_log_proba(members2, cx, out.choice.context_rounds)
+                            : model2.predict_log_proba(cx);
+  }
   out.train = std::move(out.level2.out_of_fold_log_proba);
   out.level2.out_of_fold_log_proba.clear();
   return out;

@@ -55,6 +55,15 @@ struct StackChoice {
   int depth = 0, rounds = 0, context_depth = 0, context_rounds = 0;
 };
 
+/// The committee's class log-probabilities of the rows `x`: per entry, the log of the mean over
+/// `models` of their class probabilities after `rounds` rounds (a log-mean-exp of their
+/// log-probabilities, computed stably, so every row's probabilities still sum to 1). The mean is
+/// over probabilities, not log-probabilities: the mixture is itself a distribution like each
+/// member's, and one member's near-zero probability does not veto a class. Throws
+/// InvalidArgument for an empty committee.
+Eigen::MatrixXd committee_log_proba(const std::vector<BoostedTrees>& models,
+                                    const Eigen::MatrixXd& x, int rounds);
+
 /// The level-2 (stacked context) inputs of one scene's nodes, one row per node: `x` (the node's
 /// own raw features), its level-1 log-probabilities `level1_log_proba` (N x K), then over its
 /// graph neighbours j (the other endpoint of any edge of the scene, each neighbour once) the
@@ -69,10 +78,12 @@ Eigen::MatrixXd context_features(const SegmentScene& scene, const Eigen::MatrixX
                                  int bins);
 
 /// The stacked scores of one split of the scenes: per scene of `train` (out of fold) and of
-/// `test` (the models of all of `train`), every node's K class log-probabilities: level 1's,
-/// or with params.stack_context level 2's (its inputs: level 1's out-of-fold scores on `train`,
-/// level 1's full model on `test`). Depth and rounds by the inner CV of each level on `train`,
-/// or `fixed` (then no selection). Nothing of `test` enters any fit.
+/// `test` (the models of all of `train`; with params.stack_test_scores "committee" the
+/// committee_log_proba of the inner-fold models that scored `train`), every node's K class
+/// log-probabilities: level 1's, or with params.stack_context level 2's (its inputs: level 1's
+/// out-of-fold scores on `train`, level 1's full model, or committee, on `test`). Depth and
+/// rounds by the inner CV of each level on `train`, or `fixed` (then no selection). Nothing of
+/// `test` enters any fit.
 struct StackedScores {
   StackChoice choice;
   BoostedSelection level1, level2;  ///< candidates of the selections (empty when fixed)
@@ -84,9 +95,9 @@ StackedScores stacked_scores(const SegmentDataset& dataset, const std::vector<in
 
 /// A copy of `dataset` in which the scenes of `fold` get K more raw node columns: the class
 /// log-probabilities of stacked_scores (out-of-fold for the training scenes, from the models
-/// of all training scenes for the test scenes). The test scenes take no part in any fit.
-/// `report` (optional) receives the boosted selections; `fixed` skips them (the nested inner
-/// folds of the C selection reuse the outer fold's choice). Throws InvalidArgument when the
+/// of all training scenes, or their committee, for the test scenes). The test scenes take no part
+/// in any fit. `report` (optional) receives the boosted selections; `fixed` skips them (the nested
+/// inner folds of the C selection reuse the outer fold's choice). Throws InvalidArgument when the
 /// dataset has no raw node features to extend.
 SegmentDataset stack_boosted_scores(const SegmentDataset& dataset, const Fold& fold,
                                     const ExperimentParams& params, FoldReport* report = nullptr,
@@ -99,7 +110,8 @@ FoldReport run_boosted_node_fold(const SegmentDataset& dataset, const Fold& fold
 
 /// Throws InvalidArgument when node_model / stack_boosted / the boosted grids do not fit the
 /// rest of params (gbt needs node_only over classes; stacking an MRF variant over classes with
-/// per-fold binning; grids non-empty and positive).
+/// per-fold binning; grids non-empty and positive; stack_test_scores refit or committee, and
+/// committee only where stacked scores are computed: stacking, or stack_context).
 void check_boosted_options(const ExperimentParams& params);
 
 }  // namespace scenelab

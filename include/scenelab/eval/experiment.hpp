@@ -122,6 +122,13 @@ struct ExperimentParams {
   /// vertical displacement c_iz - c_jz (home: 37, the paper's E4); the neighbour aggregates are
   /// then also split into neighbours above and below. -1: no split.
   int context_vertical_feature = -1;
+  /// Stacking (and stacked context): how the scenes outside the training set (the test scenes,
+  /// and each nested inner split's test scenes) get their stacked columns. "refit": the trees
+  /// refitted on all the training scenes at the chosen depth and rounds (sessions 4-5).
+  /// "committee": no refit; the mean of the class probabilities of the inner-fold trees that
+  /// produced the training scenes' out-of-fold columns (then the log, as for the training
+  /// columns), so training and test columns come from the same models.
+  std::string stack_test_scores = "refit";
   BoostedNodeParams boosted;
 };
 
