@@ -546,6 +546,35 @@ SegmentDataset stack_boosted_scores(const SegmentDataset& dataset, const Fold& f
   return out;
 }
 
+namespace {
+
+// The tail of both node-only folds: per test scene (fold.test order) every node's class scores
+// (any per-row monotone scores: log-probabilities or the trees' decision values), the argmax
+// of each labelled node against its label, and the fold's metrics (also as the QPBO ones: there
+// are no edges). Every scene counts as solved optimally: the per-node argmax is the exact
+// optimum of a model without edges.
+void score_node_argmax(const SegmentDataset& dataset, const Fold& fold,
+                       const std::vector<Eigen::MatrixXd>& scores, FoldReport& fr) {
+  std::vector<int> truth, pred;
+  for (std::size_t t = 0; t < fold.test.size(); ++t) {
+    const SegmentScene& scene = dataset.scenes[static_cast<std::size_t>(fold.test[t])];
+    for (int i = 0; i < scene.num_nodes(); ++i) {
+      const int l = scene.labels[static_cast<std::size_t>(i)];
+      if (l < 0) continue;
+      Eigen::Index arg = 0;
+      scores[t].row(i).maxCoeff(&arg);
+      truth.push_back(l);
+      pred.push_back(static_cast<int>(arg));
+    }
+    ++fr.scenes;
+    ++fr.optimal;
+  }
+  fr.metrics = compute_metrics(truth, pred, dataset.label_set.size());
+  fr.metrics_qpbo = fr.metrics;
+}
+
+}  // namespace
+
 FoldReport run_boosted_node_fold(const SegmentDataset& dataset, const Fold& fold,
                                  const ExperimentParams& params) {
   FoldReport fr;
@@ -559,23 +588,8 @@ FoldReport run_boosted_node_fold(const SegmentDataset& dataset, const Fold& fold
     fr.fit_seconds = fr.train_seconds;  // the fits and the test scores are not timed apart
     fr.iterations = st.choice.context_rounds;
     fr.converged = true;
-    std::vector<int> truth, pred;
-    for (std::size_t t = 0; t < fold.test.size(); ++t) {
-      const SegmentScene& scene = dataset.scenes[static_cast<std::size_t>(fold.test[t])];
-      for (int i = 0; i < scene.num_nodes(); ++i) {
-        const int l = scene.labels[static_cast<std::size_t>(i)];
-        if (l < 0) continue;
-        Eigen::Index arg = 0;
-        st.test[t].row(i).maxCoeff(&arg);
-        truth.push_back(l);
-        pred.push_back(static_cast<int>(arg));
-      }
-      fr.inference_ms.push_back(0.0);
-      ++fr.scenes;
-      ++fr.optimal;
-    }
-    fr.metrics = compute_metrics(truth, pred, dataset.label_set.size());
-    fr.metrics_qpbo = fr.metrics;
+    fr.inference_ms.assign(fold.test.size(), 0.0);
+    score_node_argmax(dataset, fold, st.test, fr);
     if (params.train.progress)
       std::fprintf(stderr, "stacked context fold: level 1 %d x %d, level 2 %d x %d, micro %.2f\n",
                    st.choice.depth, st.choice.rounds, st.choice.context_depth,
@@ -592,20 +606,16 @@ FoldReport run_boosted_node_fold(const SegmentDataset& dataset, const Fold& fold
   fr.train_seconds = std::chrono::duration<double>(end - start).count();
   fr.iterations = sel.rounds;
   fr.converged = true;
-  std::vector<int> truth, pred;
+  // The trees' decision values (argmax = predict) of every node of each test scene, timed.
+  std::vector<Eigen::MatrixXd> scores;
   for (int s : fold.test) {
-    const NodeRows rows = node_rows(dataset, {s}, params, true);
+    const NodeRows rows = node_rows(dataset, {s}, params, false);
     const auto t0 = std::chrono::steady_clock::now();
-    const std::vector<int> p = model.predict(rows.x);
+    scores.push_back(model.decision_function(rows.x));
     fr.inference_ms.push_back(
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-    truth.insert(truth.end(), rows.labels.begin(), rows.labels.end());
-    pred.insert(pred.end(), p.begin(), p.end());
-    ++fr.scenes;
-    ++fr.optimal;  // the per-node argmax is the exact optimum without edges
   }
-  fr.metrics = compute_metrics(truth, pred, dataset.label_set.size());
-  fr.metrics_qpbo = fr.metrics;
+  score_node_argmax(dataset, fold, scores, fr);
   if (params.train.progress)
     std::fprintf(stderr, "boosted trees fold: depth %d, %d rounds, train %.1fs, micro %.2f\n",
                  sel.max_depth, sel.rounds, fr.train_seconds, fr.metrics.micro_precision);
