@@ -387,20 +387,37 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params,
       work.push_back(
           {std::vector<std::uint32_t>(by_rank.begin() + begin[r], by_rank.begin() + begin[r + 1]),
            static_cast<std::int32_t>(r), 0});
-  // Scratch, indexed by voxel: position in the current region (or -1).
-  std::vector<std::int32_t> local(nv, -1);
-  std::vector<Eigen::Vector3d> xs, xn;
-  std::vector<double> smooth;
-  std::vector<std::uint32_t> order, stack;
-  std::vector<std::uint8_t> side;
-  std::vector<std::int32_t> comp, hop;
-  std::vector<std::uint64_t> tile;
-  std::unordered_map<std::uint64_t, std::array<PlaneSums, 2>> tiles;
-  for (std::size_t w = 0; w < work.size(); ++w) {
-    // (work grows while it is walked: copy what is needed.)
-    const std::vector<std::uint32_t> region = work[w].voxels;
-    const std::int32_t rank = work[w].rank;
-    const int depth = work[w].depth;
+  // Scratch of one thread, indexed by voxel (local: position in the current region, or -1) or by
+  // position in the region.
+  struct Scratch {
+    std::vector<std::int32_t> local;
+    std::vector<Eigen::Vector3d> xs, xn;
+    std::vector<double> smooth;
+    std::vector<std::uint32_t> order, stack;
+    std::vector<std::int32_t> hop;
+    std::vector<std::uint64_t> tile;
+    std::unordered_map<std::uint64_t, std::array<PlaneSums, 2>> tiles;
+  };
+  /// The test of one region: whether to split it, each voxel's side and the components.
+  struct Decision {
+    bool split = false;
+    std::vector<std::uint8_t> side;
+    std::vector<std::int32_t> comp;
+    std::vector<std::vector<std::uint32_t>> comp_voxels;
+  };
+  auto analyse = [&](const std::vector<std::uint32_t>& region, Scratch& sc) {
+    Decision out;
+    auto& local = sc.local;
+    auto& xs = sc.xs;
+    auto& xn = sc.xn;
+    auto& smooth = sc.smooth;
+    auto& order = sc.order;
+    auto& stack = sc.stack;
+    auto& hop = sc.hop;
+    auto& tile = sc.tile;
+    auto& tiles = sc.tiles;
+    auto& side = out.side;
+    auto& comp = out.comp;
     const std::size_t n = region.size();
     for (std::size_t i = 0; i < n; ++i) local[region[i]] = static_cast<std::int32_t>(i);
     // Voxel centroids smoothed over the region's 26-neighbourhood, twice (the noise of one
@@ -433,7 +450,7 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params,
     }
     if (!(f.normal.norm() > 0.0)) {
       for (std::uint32_t v : region) local[v] = -1;
-      continue;
+      return out;
     }
     f.normal.normalize();
     f.mean /= static_cast<double>(n);
@@ -512,16 +529,14 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params,
     // per side or many small fragments cuts noise (terraces of the disparity quantization,
     // interleaved layers), not two surfaces: exactly kMaxPieces components of at least
     // kMinSideVoxels voxels and at most kMaxFragmentShare of the voxels in smaller ones.
-    std::vector<std::int32_t> comp_rank;
-    std::vector<std::vector<std::uint32_t>> comp_voxels;
+    auto& comp_voxels = out.comp_voxels;
     int pieces = 0;
     double fragments = 0.0;
     if (split) {
       comp.assign(n, -1);
       for (std::size_t i = 0; i < n; ++i) {
         if (comp[i] >= 0) continue;
-        const auto c = static_cast<std::int32_t>(comp_rank.size());
-        comp_rank.push_back(kNone);
+        const auto c = static_cast<std::int32_t>(comp_voxels.size());
         comp_voxels.emplace_back();
         comp[i] = c;
         stack.assign(1, static_cast<std::uint32_t>(i));
@@ -662,7 +677,52 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params,
     } else {
       split = false;
     }
-    if (split) {
+    for (std::uint32_t v : region) local[v] = -1;
+    out.split = split;
+    if (!split) out = Decision{};
+    return out;
+  };
+  // The regions grown are tested in parallel (the test reads only the voxels and the region), in
+  // `threads` parts of about equal voxel counts; the splits are applied in the regions' order, so
+  // the output does not depend on the number of threads. Sides are tested again afterwards.
+  const std::size_t first = work.size();
+  std::vector<Decision> decided(first);
+  {
+    std::size_t total = 0;
+    for (const Work& wk : work) total += wk.voxels.size();
+    const auto parts = static_cast<std::size_t>(std::max(1, params.threads));
+    std::vector<std::size_t> bound(parts + 1, first);
+    bound[0] = 0;
+    std::size_t acc = 0, part = 1;
+    for (std::size_t w = 0; w < first && part < parts; ++w) {
+      acc += work[w].voxels.size();
+      if (acc * parts >= total * part) bound[part++] = w + 1;
+    }
+    parallel_for(parts, params.threads, 1, [&](std::size_t pb, std::size_t pe) {
+      Scratch sc;
+      sc.local.assign(nv, -1);
+      for (std::size_t pt = pb; pt < pe; ++pt)
+        for (std::size_t w = bound[pt]; w < bound[pt + 1]; ++w)
+          decided[w] = analyse(work[w].voxels, sc);
+    });
+  }
+  Scratch seq;
+  seq.local.assign(nv, -1);
+  std::vector<std::int32_t>& local = seq.local;
+  for (std::size_t w = 0; w < work.size(); ++w) {
+    // (work grows while it is walked: copy what is needed.)
+    Decision d = w < first ? std::move(decided[w]) : analyse(work[w].voxels, seq);
+    if (!d.split) continue;
+    const std::vector<std::uint32_t> region = work[w].voxels;
+    const std::int32_t rank = work[w].rank;
+    const int depth = work[w].depth;
+    const std::size_t n = region.size();
+    for (std::size_t i = 0; i < n; ++i) local[region[i]] = static_cast<std::int32_t>(i);
+    const std::vector<std::uint8_t>& side = d.side;
+    const std::vector<std::int32_t>& comp = d.comp;
+    std::vector<std::vector<std::uint32_t>>& comp_voxels = d.comp_voxels;
+    std::vector<std::int32_t> comp_rank(comp_voxels.size(), kNone);
+    {
       // The first component (holding the region's first voxel) keeps the rank, the others get
       // new ranks in order of their first voxel.
       for (std::size_t c = 0; c < comp_rank.size(); ++c) comp_rank[c] = c == 0 ? rank : num_ranks++;
