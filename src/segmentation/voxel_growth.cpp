@@ -460,25 +460,36 @@ std::vector<std::uint32_t> merge_segments(const Voxels& vx, const std::vector<st
 /// either large with all the leftovers that join them together at most 1 / voxel_leftover_ratio
 /// of their own size (so a wrong merge cannot spoil them) or small themselves with a union still
 /// below voxel_leftover_size (so fragments of one small thing gather without growing past the
-/// limit). Sizes, colours and borders are updated as segments join. Returns the union-find parent
+/// limit). Sizes, colours and borders are updated as segments join. With voxel_leftover_gap, a
+/// leftover that joins no adjacent segment may join, under the same colour tests and caps, a
+/// segment whose voxels lie within the gap and whose surface it continues (the surface test
+/// below): a piece of one surface cut off by an occlusion shadow. With voxel_leftover_flush_size,
+/// a leftover may also join an adjacent segment whose surface it continues whatever their colours
+/// and the caps, as long as their union stays below that size. Returns the union-find parent
 /// array over ranks.
 std::vector<std::uint32_t> merge_leftovers(const Voxels& vx, const std::vector<std::int32_t>& label,
-                                           int num_ranks, const SegmentationParams& params) {
+                                           int num_ranks, const SegmentationParams& params,
+                                           const Tolerance& tau) {
   const auto nr = static_cast<std::size_t>(num_ranks);
   std::vector<std::uint32_t> parent(nr);
   std::iota(parent.begin(), parent.end(), 0u);
   const std::int64_t limit = params.voxel_leftover_size;
   if (limit <= 0) return parent;
   const double ratio = params.voxel_leftover_ratio;
+  const double surface_ratio = params.voxel_leftover_surface_ratio;
+  const double gap = params.voxel_leftover_gap;
+  const std::int64_t flush_size = params.voxel_leftover_flush_size;
+  // The surface test (voxel_leftover_surface_ratio, _gap, _flush_size) needs the plane sums.
+  const bool planes = surface_ratio > 0.0 || gap > 0.0 || flush_size > 0;
   std::vector<std::int64_t> points(nr, 0);
   std::vector<double> voxels(nr, 0.0);
   const bool colour = !vx.colour.empty();
   std::vector<Eigen::Vector3d> colour_sum(colour ? nr : 0, Eigen::Vector3d::Zero());
   // Sums of the voxel normals, centroids (relative to vx.centroid[0]) and depths (the surface
-  // test of voxel_leftover_surface_ratio).
-  std::vector<Eigen::Vector3d> normal_sum(nr, Eigen::Vector3d::Zero()),
-      centroid_sum(nr, Eigen::Vector3d::Zero());
-  std::vector<double> depth_sum(nr, 0.0);
+  // test).
+  std::vector<Eigen::Vector3d> normal_sum(planes ? nr : 0, Eigen::Vector3d::Zero()),
+      centroid_sum(planes ? nr : 0, Eigen::Vector3d::Zero());
+  std::vector<double> depth_sum(planes ? nr : 0, 0.0);
   const Eigen::Vector3f origin = vx.centroid[0];
   for (std::size_t c = 0; c < vx.size(); ++c) {
     if (label[c] == kNone) continue;
@@ -486,39 +497,70 @@ std::vector<std::uint32_t> merge_leftovers(const Voxels& vx, const std::vector<s
     points[l] += vx.count[c];
     voxels[l] += 1.0;
     if (colour) colour_sum[l] += vx.colour[c].cast<double>();
-    normal_sum[l] += vx.normal[c].cast<double>();
-    centroid_sum[l] += (vx.centroid[c] - origin).cast<double>();
-    depth_sum[l] += vx.depth[c];
+    if (planes) {
+      normal_sum[l] += vx.normal[c].cast<double>();
+      centroid_sum[l] += (vx.centroid[c] - origin).cast<double>();
+      depth_sum[l] += vx.depth[c];
+    }
   }
-  // Borders from each small segment to its neighbours, sorted by neighbour: voxel pairs and the
-  // sums of the neighbour's voxel centroids and normals over them.
+  // Borders from each small segment to its neighbours, sorted by neighbour: voxel pairs and (for
+  // the surface test) the sums of the neighbour's voxel centroids and normals over them.
   struct Border {
     std::uint32_t to = 0;
     int pairs = 0;
     Eigen::Vector3d xsum = Eigen::Vector3d::Zero(), nsum = Eigen::Vector3d::Zero();
     bool operator<(const Border& o) const { return to < o.to; }
   };
-  std::vector<std::vector<Border>> border(nr);
+  auto collect = [&](std::unordered_map<std::uint64_t, Border>& pairs, std::int32_t a,
+                     std::uint32_t t) {
+    const std::int32_t b = label[t];
+    if (b == kNone || a == b) return;
+    Border& bd = pairs[(static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint32_t>(b)];
+    bd.to = static_cast<std::uint32_t>(b);
+    ++bd.pairs;
+    if (planes) {
+      bd.xsum += (vx.centroid[t] - origin).cast<double>();
+      bd.nsum += vx.normal[t].cast<double>();
+    }
+  };
+  auto gather = [&](std::unordered_map<std::uint64_t, Border>& pairs) {
+    std::vector<std::vector<Border>> out(nr);
+    for (const auto& [key, bd] : pairs) out[key >> 32].push_back(bd);
+    for (auto& b : out) std::sort(b.begin(), b.end());
+    return out;
+  };
+  std::vector<std::vector<Border>> border, near;
   {
     std::unordered_map<std::uint64_t, Border> pairs;
     for (std::size_t s = 0; s < vx.size(); ++s) {
       const std::int32_t a = label[s];
       if (a == kNone || points[static_cast<std::size_t>(a)] >= limit) continue;
-      for (std::uint32_t k = vx.nb_begin[s]; k < vx.nb_begin[s + 1]; ++k) {
-        const std::uint32_t t = vx.nb[k];
-        const std::int32_t b = label[t];
-        if (b == kNone || a == b) continue;
-        Border& bd = pairs[(static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint32_t>(b)];
-        bd.to = static_cast<std::uint32_t>(b);
-        ++bd.pairs;
-        bd.xsum += (vx.centroid[t] - origin).cast<double>();
-        bd.nsum += vx.normal[t].cast<double>();
-      }
+      for (std::uint32_t k = vx.nb_begin[s]; k < vx.nb_begin[s + 1]; ++k)
+        collect(pairs, a, vx.nb[k]);
     }
-    for (const auto& [key, bd] : pairs) border[key >> 32].push_back(bd);
-    for (auto& b : border) std::sort(b.begin(), b.end());
+    border = gather(pairs);
   }
-  const double surface_ratio = params.voxel_leftover_surface_ratio;
+  if (gap > 0.0) {
+    // Voxel pairs within the gap (centroid distance), from each small segment to the others.
+    std::vector<std::uint32_t> labelled;
+    for (std::size_t c = 0; c < vx.size(); ++c)
+      if (label[c] != kNone) labelled.push_back(static_cast<std::uint32_t>(c));
+    VoxelGrid grid;
+    grid.build(vx.centroid, labelled, static_cast<float>(gap));
+    const float g = static_cast<float>(gap), g2 = g * g;
+    const Eigen::Vector3f rr(g, g, g);
+    std::unordered_map<std::uint64_t, Border> pairs;
+    for (std::size_t s = 0; s < vx.size(); ++s) {
+      const std::int32_t a = label[s];
+      if (a == kNone || points[static_cast<std::size_t>(a)] >= limit) continue;
+      const Eigen::Vector3f& p = vx.centroid[s];
+      grid.for_each_cell(p - rr, p + rr, [&](std::uint32_t cell) {
+        for (std::uint32_t k = grid.cell_begin(cell); k < grid.cell_end(cell); ++k)
+          if ((grid.position(k) - p).squaredNorm() <= g2) collect(pairs, a, grid.original(k));
+      });
+    }
+    near = gather(pairs);
+  }
   const double cos_surface = std::cos(params.voxel_local_angle_deg * M_PI / 180);
   std::vector<std::uint32_t> order;
   for (std::size_t r = 0; r < nr; ++r)
@@ -541,48 +583,74 @@ std::vector<std::uint32_t> merge_leftovers(const Voxels& vx, const std::vector<s
     if (c_merge2 > 0.0 && (ca - cb).squaredNorm() > c_merge2) return false;
     return !(chroma > 0.0 && chroma_distance(ca, cb) > chroma);
   };
-  std::vector<Border> to;
-  for (std::uint32_t r : order) {
-    const std::uint32_t ra = find_root(parent, r);
-    if (ra != r || points[ra] >= limit) continue;
+  // The borders of root ra's members, by neighbour root.
+  auto borders_of = [&](std::uint32_t ra, const std::vector<std::vector<Border>>& from,
+                        std::vector<Border>& to) {
     to.clear();
     for (std::uint32_t m : members[ra])
-      for (const Border& bd : border[m]) {
+      for (const Border& bd : from[m]) {
         Border b = bd;
         b.to = find_root(parent, bd.to);
         if (b.to != ra) to.push_back(b);
       }
     std::sort(to.begin(), to.end());
+  };
+  std::vector<Border> to;
+  for (std::uint32_t r : order) {
+    const std::uint32_t ra = find_root(parent, r);
+    if (ra != r || points[ra] >= limit) continue;
     std::uint32_t best = ra;
-    int best_pairs = kMinPairs - 1;
-    const Eigen::Vector3d na = normal_sum[ra].normalized(), xa = centroid_sum[ra] / voxels[ra];
-    const double da = depth_sum[ra] / voxels[ra];
-    const double tau_a = params.voxel_step_base + params.voxel_step_per_d2 * da * da;
-    for (std::size_t i = 0; i < to.size();) {
-      const std::uint32_t rb = to[i].to;
-      int n = 0;
-      Eigen::Vector3d xb = Eigen::Vector3d::Zero(), nb = Eigen::Vector3d::Zero();
-      for (; i < to.size() && to[i].to == rb; ++i) {
-        n += to[i].pairs;
-        xb += to[i].xsum;
-        nb += to[i].nsum;
-      }
-      if (n <= best_pairs || points[rb] < points[ra]) continue;
-      if (!colours_match(ra, rb)) continue;
-      const bool large = points[rb] >= limit;
-      // The leftover continues rb's surface where they meet: its normal agrees with rb's border
-      // voxels' and its centroid lies on their plane (and they on its own).
+    Eigen::Vector3d na = Eigen::Vector3d::Zero(), xa = Eigen::Vector3d::Zero();
+    double tau_a = 0.0;
+    if (planes) {
+      na = normal_sum[ra].normalized();
+      xa = centroid_sum[ra] / voxels[ra];
+      tau_a = tau(static_cast<float>(depth_sum[ra] / voxels[ra]));
+    }
+    // The leftover continues rb's surface where they meet: its normal agrees with rb's border
+    // voxels' and its centroid lies on their plane (and they on its own).
+    auto continues = [&](Eigen::Vector3d xb, Eigen::Vector3d nb, int n) {
       xb /= n;
       nb.normalize();
-      const bool surface = surface_ratio > 0.0 && na.dot(nb) > cos_surface &&
-                           std::abs(nb.dot(xa - xb)) < tau_a && std::abs(na.dot(xa - xb)) < tau_a;
-      const double cap = surface ? surface_ratio : ratio;
-      if (large &&
-          static_cast<double>(own[rb]) < cap * static_cast<double>(joined[rb] + points[ra]))
-        continue;
-      if (!large && !surface && points[ra] + points[rb] >= limit) continue;
-      best = rb;
-      best_pairs = n;
+      return na.dot(nb) > cos_surface && std::abs(nb.dot(xa - xb)) < tau_a &&
+             std::abs(na.dot(xa - xb)) < tau_a;
+    };
+    // Pass 0: adjacent segments; pass 1 (voxel_leftover_gap, when pass 0 found none): segments
+    // within the gap whose surface the leftover continues.
+    for (int pass = 0; pass < (gap > 0.0 ? 2 : 1) && best == ra; ++pass) {
+      borders_of(ra, pass == 0 ? border : near, to);
+      int best_pairs = kMinPairs - 1;
+      for (std::size_t i = 0; i < to.size();) {
+        const std::uint32_t rb = to[i].to;
+        int n = 0;
+        Eigen::Vector3d xb = Eigen::Vector3d::Zero(), nb = Eigen::Vector3d::Zero();
+        for (; i < to.size() && to[i].to == rb; ++i) {
+          n += to[i].pairs;
+          if (planes) {
+            xb += to[i].xsum;
+            nb += to[i].nsum;
+          }
+        }
+        if (n <= best_pairs || points[rb] < points[ra]) continue;
+        const bool large = points[rb] >= limit;
+        const bool cm = colours_match(ra, rb);
+        const bool surface = cm && surface_ratio > 0.0 && continues(xb, nb, n);
+        if (pass == 1 && (!cm || !continues(xb, nb, n))) continue;
+        const double cap = surface ? surface_ratio : ratio;
+        bool ok = cm;
+        if (large &&
+            static_cast<double>(own[rb]) < cap * static_cast<double>(joined[rb] + points[ra]))
+          ok = false;
+        if (!large && !surface && points[ra] + points[rb] >= limit) ok = false;
+        // A flush fragment (voxel_leftover_flush_size): it continues rb's surface, whatever the
+        // colours (books of one row, the pieces of one board), and the union stays small.
+        if (!ok && flush_size > 0 && pass == 0 && points[ra] + points[rb] < flush_size &&
+            continues(xb, nb, n))
+          ok = true;
+        if (!ok) continue;
+        best = rb;
+        best_pairs = n;
+      }
     }
     if (best == ra) continue;
     parent[ra] = best;
@@ -590,9 +658,11 @@ std::vector<std::uint32_t> merge_leftovers(const Voxels& vx, const std::vector<s
     points[best] += points[ra];
     voxels[best] += voxels[ra];
     if (colour) colour_sum[best] += colour_sum[ra];
-    normal_sum[best] += normal_sum[ra];
-    centroid_sum[best] += centroid_sum[ra];
-    depth_sum[best] += depth_sum[ra];
+    if (planes) {
+      normal_sum[best] += normal_sum[ra];
+      centroid_sum[best] += centroid_sum[ra];
+      depth_sum[best] += depth_sum[ra];
+    }
     if (points[best] < limit)
       members[best].insert(members[best].end(), members[ra].begin(), members[ra].end());
   }
@@ -800,7 +870,7 @@ VoxelGrowth grow_voxels(const Scene& scene, const std::vector<std::uint32_t>& va
   for (std::size_t c = 0; c < nv; ++c)
     if (label[c] != kNone)
       label[c] = static_cast<std::int32_t>(find_root(parent, static_cast<std::uint32_t>(label[c])));
-  parent = merge_leftovers(vx, label, num_ranks, params);
+  parent = merge_leftovers(vx, label, num_ranks, params, tau);
   for (std::size_t c = 0; c < nv; ++c)
     if (label[c] != kNone)
       label[c] = static_cast<std::int32_t>(find_root(parent, static_cast<std::uint32_t>(label[c])));

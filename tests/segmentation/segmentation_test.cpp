@@ -594,6 +594,98 @@ TEST(VoxelSegmentation, BadParameters) {
   EXPECT_THROW(segment_scene(s, prm), InvalidArgument);
   prm.voxel_merge_region_step = 1.0;
   EXPECT_THROW(segment_scene(s, prm), InvalidArgument);
+  prm = SegmentationParams::fused_scene();
+  prm.voxel_leftover_gap = -0.01;
+  EXPECT_THROW(segment_scene(s, prm), InvalidArgument);
+  prm.voxel_leftover_gap = 0.6;
+  EXPECT_THROW(segment_scene(s, prm), InvalidArgument);
+  prm = SegmentationParams::fused_scene();
+  prm.voxel_leftover_flush_size = -1;
+  EXPECT_THROW(segment_scene(s, prm), InvalidArgument);
+}
+
+/// A 1.2 m x 1.2 m grey floor (z = 0, points every 5 mm) with a 15 cm x 15 cm piece (900 points,
+/// x in [0.645, 0.795), y in [0, 0.15)) at its edge cut off from the rest by a 4.5 cm band without
+/// points on its three other sides, as an occlusion shadow would; seen from 1.3 m above. `dz`
+/// lifts the piece. `piece` is the index of its first point.
+Scene floor_with_cut_off_piece(float dz, std::size_t& piece) {
+  Scene s;
+  s.sensor_origin = Eigen::Vector3d(0.6, 0.6, 1.3);
+  piece = 0;
+  for (int i = 0; i < 240; ++i)
+    for (int j = 0; j < 240; ++j) {
+      const float x = 0.0025f + 0.005f * i, y = 0.0025f + 0.005f * j;
+      const bool in = x >= 0.645f && x < 0.795f && y < 0.15f;
+      // Around the piece: the shadow (4.5 cm wide) on every side but the floor's edge (y = 0).
+      const bool shadow = !in && x >= 0.6f && x < 0.84f && y < 0.195f;
+      if (shadow) continue;
+      if (in && piece == 0) piece = s.xyz.size();
+      s.xyz.emplace_back(x, y, in ? dz : 0.0f);
+      s.rgb.push_back(Rgb{120, 120, 120});
+    }
+  return s;
+}
+
+TEST(VoxelSegmentation, LeftoverGapJoinsAPieceOfTheSurfaceBeyondAShadow) {
+  std::size_t piece = 0;
+  const Scene flat = floor_with_cut_off_piece(0.0f, piece);
+  SegmentationParams prm = SegmentationParams::fused_scene();
+  // Off (the default): the piece touches nothing, so it stays a segment of its own.
+  const Segmentation off = segment_scene(flat, prm);
+  check_coverage(flat, off);
+  ASSERT_NE(off.segment[piece], off.segment[0]);
+  EXPECT_EQ(off.segment_size[static_cast<std::size_t>(off.segment[piece])], 900);
+  // On at 6 cm (more than the 4.5 cm shadow): it continues the floor's plane, so it joins it.
+  prm.voxel_leftover_gap = 0.06;
+  const Segmentation on = segment_scene(flat, prm);
+  check_coverage(flat, on);
+  EXPECT_EQ(on.segment[piece], on.segment[0]);
+  EXPECT_EQ(on.num_segments, off.num_segments - 1);
+  // Not at 3 cm (less than the shadow), nor when the piece is 2 cm above the floor's plane
+  // (tau = 9.4 mm at 1.3 m): a board on the floor, not a piece of it.
+  prm.voxel_leftover_gap = 0.03;
+  EXPECT_EQ(segment_scene(flat, prm).segment, off.segment);
+  prm.voxel_leftover_gap = 0.06;
+  const Scene lifted = floor_with_cut_off_piece(0.02f, piece);
+  const Segmentation up = segment_scene(lifted, prm);
+  EXPECT_NE(up.segment[piece], up.segment[0]);
+}
+
+/// Two 15 cm x 15 cm patches side by side in one plane (z = 0, points every 5 mm, 900 each), one
+/// red and one blue, seen from 1.3 m above: the flush covers of two books, or two pieces of one
+/// board. The growth and the merge pass keep them apart by colour, the leftover merge too (colour,
+/// and their union of 1,800 points is above voxel_leftover_size).
+TEST(VoxelSegmentation, LeftoverFlushSizeJoinsFlushFragmentsWhateverTheirColours) {
+  auto patches = [](float dz) {
+    Scene s;
+    s.sensor_origin = Eigen::Vector3d(0.15, 0.075, 1.3);
+    for (int i = 0; i < 60; ++i)
+      for (int j = 0; j < 30; ++j) {
+        const bool right = i >= 30;
+        s.xyz.emplace_back(0.0025f + 0.005f * i, 0.0025f + 0.005f * j, right ? dz : 0.0f);
+        s.rgb.push_back(right ? Rgb{40, 40, 200} : Rgb{200, 40, 40});
+      }
+    return s;
+  };
+  const Scene flush = patches(0.0f);
+  const std::size_t left = 0, right = flush.size() - 1;
+  SegmentationParams prm = SegmentationParams::fused_scene();
+  const Segmentation off = segment_scene(flush, prm);  // the default: off
+  check_coverage(flush, off);
+  ASSERT_NE(off.segment[left], off.segment[right]);
+  EXPECT_EQ(off.num_segments, 2);
+  prm.voxel_leftover_flush_size = 3000;
+  const Segmentation on = segment_scene(flush, prm);
+  check_coverage(flush, on);
+  EXPECT_EQ(on.segment[left], on.segment[right]);
+  EXPECT_EQ(on.num_segments, 1);
+  // Not when the union (1,800 points) would reach the limit, nor across a 2 cm step.
+  prm.voxel_leftover_flush_size = 1800;
+  EXPECT_EQ(segment_scene(flush, prm).segment, off.segment);
+  prm.voxel_leftover_flush_size = 3000;
+  const Scene stepped = patches(0.02f);
+  const Segmentation step = segment_scene(stepped, prm);
+  EXPECT_NE(step.segment[left], step.segment[right]);
 }
 
 // ---- quality metrics on hand-made examples ----------------------------------------------------

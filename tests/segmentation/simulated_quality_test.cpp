@@ -5,7 +5,9 @@
 // figure (Scene::segment) is printed as a secondary column. The target is NOT met on every scene
 // (docs/segmentation.md): the asserts are regression floors just below the measured figures.
 // SCENELAB_SIM_DUMP=1 also prints each impure segment's part composition (segment_dump.hpp);
-// SCENELAB_SIM_REGION_STEP=<metres> runs with voxel_merge_region_step at that value.
+// SCENELAB_SIM_REGION_STEP=<metres> runs with voxel_merge_region_step at that value,
+// SCENELAB_SIM_LEFTOVER_GAP=<metres> with voxel_leftover_gap, SCENELAB_SIM_LEFTOVER_FLUSH=<points>
+// with voxel_leftover_flush_size.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -64,6 +66,18 @@ TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
   const char* region_step = std::getenv("SCENELAB_SIM_REGION_STEP");
   if (region_step != nullptr && *region_step != '\0') {
     params.voxel_merge_region_step = std::stod(region_step);
+    custom = true;
+  }
+  // SCENELAB_SIM_LEFTOVER_GAP=<metres>: the same with voxel_leftover_gap at that value.
+  const char* leftover_gap = std::getenv("SCENELAB_SIM_LEFTOVER_GAP");
+  if (leftover_gap != nullptr && *leftover_gap != '\0') {
+    params.voxel_leftover_gap = std::stod(leftover_gap);
+    custom = true;
+  }
+  // SCENELAB_SIM_LEFTOVER_FLUSH=<points>: the same with voxel_leftover_flush_size at that value.
+  const char* leftover_flush = std::getenv("SCENELAB_SIM_LEFTOVER_FLUSH");
+  if (leftover_flush != nullptr && *leftover_flush != '\0') {
+    params.voxel_leftover_flush_size = std::stoi(leftover_flush);
     custom = true;
   }
   for (const char* kind : {"office", "home"})

@@ -183,6 +183,22 @@ struct SegmentationParams {
   /// -> 134) at no purity cost there, but cost a held-out scene 0.010 of pure share
   /// (docs/segmentation.md), so it is off.
   double voxel_leftover_surface_ratio = 0.0;
+  /// Session 6, leftover merge, metres (0 turns it off): a leftover that joins no adjacent
+  /// segment may join a segment that has voxels within this distance of its own (centroids) and
+  /// whose surface it continues (the surface test above: normals within voxel_local_angle_deg of
+  /// the near voxels' mean normal, centroids within tau(d) of each other's plane), under the
+  /// merge pass's colour limits and the leftover merge's caps (1 / voxel_leftover_ratio of a
+  /// large segment, a union below voxel_leftover_size with a small one): a piece of one surface
+  /// (a wall, the floor, a bed top) cut off from the rest by an occlusion shadow. Off: at 5 and
+  /// 10 cm it joined one leftover on the six tuning scenes (docs/segmentation.md, session 6).
+  double voxel_leftover_gap = 0.0;
+  /// Session 6, leftover merge, points (0 turns it off): a leftover may join an adjacent
+  /// segment whose surface it continues (the surface test above) whatever their colours and the
+  /// caps, as long as their union stays below this many points: the flush spines of a row of
+  /// books, each of its own colour, or pieces of one board. A wrong join costs at most the union.
+  /// Off: at 3000 it took home 1 from 138 to 133 segments (not into 30-120) and cost up to
+  /// 0.0010 of pure share on the other tuning scenes (docs/segmentation.md, session 6).
+  int voxel_leftover_flush_size = 0;
   /// Session 5, merge pass: two segments that are layers of one surface (the registration error
   /// offsets one surface seen by two views along its normal, so the growth makes two overlapping
   /// segments) merge with a mean step up to 2.5 tau instead of tau / 2: at least this share of the

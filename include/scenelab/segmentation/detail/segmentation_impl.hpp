@@ -103,6 +103,10 @@ inline void validate(const SegmentationParams& params) {
   if (!(params.voxel_leftover_surface_ratio == 0.0 || params.voxel_leftover_surface_ratio >= 1.0) ||
       !std::isfinite(params.voxel_leftover_surface_ratio))
     fail("voxel_leftover_surface_ratio", "must be finite and 0 (off) or >= 1");
+  if (!(params.voxel_leftover_gap >= 0.0 && params.voxel_leftover_gap <= 0.5))
+    fail("voxel_leftover_gap", "must be in [0, 0.5] metres (0: off)");
+  if (params.voxel_leftover_flush_size < 0)
+    fail("voxel_leftover_flush_size", "must be >= 0 (0: off)");
   if (!(params.voxel_layer_overlap >= 0.0 && params.voxel_layer_overlap <= 1.0))
     fail("voxel_layer_overlap", "must be in [0, 1] (0: off)");
   if (!(params.voxel_merge_region_step >= 0.0 && params.voxel_merge_region_step < 1.0))
