@@ -1,7 +1,8 @@
 // The voxel (fused-scene) method of segment_scene, GrowthMethod::voxels (docs/segmentation.md):
 // points -> voxels (centroid, mean camera distance and direction) -> PCA normals over the voxel
 // centroids in a depth-scaled ball -> region growing over 26-adjacent voxels (flattest seeds first)
-// -> merge pass over adjacent segments -> small-segment policy -> labels back to the points.
+// -> split of grown regions made of two parallel surfaces -> merge pass over adjacent segments ->
+// small-segment policy -> labels back to the points.
 #include "voxel_growth.hpp"
 
 #include <Eigen/Eigenvalues>
