@@ -279,6 +279,11 @@ BoostedSelection select_boosted_trees(const SegmentDataset& dataset, const std::
 Eigen::MatrixXd committee_log_proba(const std::vector<BoostedTrees>& models,
                                     const Eigen::MatrixXd& x, int rounds) {
   if (models.empty()) throw InvalidArgument("committee of boosted trees without members");
+  for (std::size_t m = 1; m < models.size(); ++m)
+    if (models[m].num_classes() != models[0].num_classes())
+      throw InvalidArgument("committee of boosted trees: member " + std::to_string(m) + " has " +
+                            std::to_string(models[m].num_classes()) + " classes, member 0 has " +
+                            std::to_string(models[0].num_classes()));
   std::vector<Eigen::MatrixXd> lp;
   for (const BoostedTrees& m : models) lp.push_back(m.predict_log_proba(x, rounds));
   // log mean_m p_m = max_m l_m + log(mean_m exp(l_m - max_m l_m)), per entry.

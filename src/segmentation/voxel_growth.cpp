@@ -338,7 +338,7 @@ bool kept_apart(std::vector<std::uint32_t>& parent, const RankPairs& apart, std:
 /// every split region by connected components of its two sides (new ranks after num_ranks) and
 /// returns the pairs of adjacent components from opposite sides, which the merge passes keep
 /// apart.
-RankPairs split_regions(const Voxels& vx, const SegmentationParams& params,
+RankPairs split_regions(const Voxels& vx, const SegmentationParams& params, const Tolerance& tau,
                         const Eigen::Vector3f& origin, std::vector<std::int32_t>& label,
                         int& num_ranks) {
   RankPairs apart;
@@ -354,10 +354,9 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params,
   constexpr int kMaxDepth = 2;
   constexpr int kBandMin = 2, kBandMax = 5;
   constexpr int kPlaneRounds = 10;
-  // A split leaves one piece per side (kMaxPieces = 2 components of at least kMinSideVoxels voxels)
-  // and at most kMaxFragmentShare of the region's voxels in smaller ones; the gap is at most
+  // A split leaves one piece per side (one component of at least kMinSideVoxels voxels on each
+  // side) and at most kMaxFragmentShare of the region's voxels in smaller ones; the gap is at most
   // kMaxGapPerTau tau(d); at most kMaxTouchingShare of the smaller side's voxels touch the other.
-  constexpr int kMaxPieces = 2;
   constexpr double kMaxFragmentShare = 0.05;
   constexpr double kMaxGapPerTau = 0.7;
   constexpr double kMaxTouchingShare = 0.35;
@@ -528,10 +527,10 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params,
     split = split && points[0] >= min_side_points && points[1] >= min_side_points;
     // Connected components of each side within the region. A split that leaves several pieces
     // per side or many small fragments cuts noise (terraces of the disparity quantization,
-    // interleaved layers), not two surfaces: exactly kMaxPieces components of at least
-    // kMinSideVoxels voxels and at most kMaxFragmentShare of the voxels in smaller ones.
+    // interleaved layers), not two surfaces: exactly one component of at least kMinSideVoxels
+    // voxels per side and at most kMaxFragmentShare of the voxels in smaller ones.
     auto& comp_voxels = out.comp_voxels;
-    int pieces = 0;
+    int pieces[2] = {0, 0};
     double fragments = 0.0;
     if (split) {
       comp.assign(n, -1);
@@ -558,12 +557,12 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params,
       }
       for (const auto& cv : comp_voxels) {
         if (cv.size() >= kMinSideVoxels)
-          ++pieces;
+          ++pieces[side[static_cast<std::size_t>(local[cv.front()])]];
         else
           fragments += static_cast<double>(cv.size());
       }
       fragments /= static_cast<double>(n);
-      split = pieces == kMaxPieces && fragments <= kMaxFragmentShare;
+      split = pieces[0] == 1 && pieces[1] == 1 && fragments <= kMaxFragmentShare;
     }
     if (split) {
       // Each side's surface next to the border, locally: the border voxels are grouped in tiles
@@ -670,8 +669,7 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params,
       double dsum = 0.0;
       for (std::uint32_t v : region) dsum += vx.depth[v];
       const double dm = dsum / static_cast<double>(n);
-      const double max_gap =
-          kMaxGapPerTau * (params.voxel_step_base + params.voxel_step_per_d2 * dm * dm);
+      const double max_gap = kMaxGapPerTau * tau(static_cast<float>(dm));
       split = gap <= max_gap && share <= kMaxTouchingShare && whole_cos >= cos_parallel &&
               pairs >= kMinBorderPairs && bandm >= static_cast<double>(kMinSideVoxels) &&
               gap >= min_gap;
@@ -727,6 +725,17 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params,
       // The first component (holding the region's first voxel) keeps the rank, the others get
       // new ranks in order of their first voxel.
       for (std::size_t c = 0; c < comp_rank.size(); ++c) comp_rank[c] = c == 0 ? rank : num_ranks++;
+      // A region that is itself a side of an earlier split: each new piece stays apart from
+      // whatever that side was kept apart from (the first piece keeps the rank, and its pairs).
+      const auto r = static_cast<std::uint32_t>(rank);
+      const std::size_t earlier = apart.size();
+      for (std::size_t q = 0; q < earlier; ++q) {
+        if (apart[q].first != r && apart[q].second != r) continue;
+        const std::uint32_t other = apart[q].first == r ? apart[q].second : apart[q].first;
+        for (std::size_t c = 1; c < comp_voxels.size(); ++c)
+          if (comp_voxels[c].size() >= kMinSideVoxels)
+            apart.emplace_back(static_cast<std::uint32_t>(comp_rank[c]), other);
+      }
       // Adjacent components of opposite sides, both of at least kMinSideVoxels voxels, are kept
       // apart.
       std::vector<std::uint64_t> seen;
@@ -913,7 +922,7 @@ std::vector<std::uint32_t> merge_segments(const Voxels& vx, const std::vector<st
 /// array over ranks.
 std::vector<std::uint32_t> merge_leftovers(const Voxels& vx, const std::vector<std::int32_t>& label,
                                            int num_ranks, const SegmentationParams& params,
-                                           const Tolerance& tau) {
+                                           const Tolerance& tau, const RankPairs& apart = {}) {
   const auto nr = static_cast<std::size_t>(num_ranks);
   std::vector<std::uint32_t> parent(nr);
   std::iota(parent.begin(), parent.end(), 0u);
@@ -1076,6 +1085,7 @@ std::vector<std::uint32_t> merge_leftovers(const Voxels& vx, const std::vector<s
           }
         }
         if (n <= best_pairs || points[rb] < points[ra]) continue;
+        if (!apart.empty() && kept_apart(parent, apart, ra, rb)) continue;  // voxel_split_step
         const bool large = points[rb] >= limit;
         const bool cm = colours_match(ra, rb);
         const bool surface = cm && surface_ratio > 0.0 && continues(xb, nb, n);
@@ -1304,7 +1314,7 @@ VoxelGrowth grow_voxels(const Scene& scene, const std::vector<std::uint32_t>& va
   const Eigen::Vector3f origin = vx.centroid[0];
   int num_ranks = 0;
   std::vector<std::int32_t> label = grow(vx, params, tau, origin, num_ranks);
-  RankPairs apart = split_regions(vx, params, origin, label, num_ranks);
+  RankPairs apart = split_regions(vx, params, tau, origin, label, num_ranks);
   std::vector<std::uint32_t> parent =
       merge_segments(vx, label, num_ranks, params, tau, origin, apart);
   for (std::size_t c = 0; c < nv; ++c)
@@ -1320,7 +1330,11 @@ VoxelGrowth grow_voxels(const Scene& scene, const std::vector<std::uint32_t>& va
   for (std::size_t c = 0; c < nv; ++c)
     if (label[c] != kNone)
       label[c] = static_cast<std::int32_t>(find_root(parent, static_cast<std::uint32_t>(label[c])));
-  parent = merge_leftovers(vx, label, num_ranks, params, tau);
+  for (auto& [x, y] : apart) {
+    x = find_root(parent, x);
+    y = find_root(parent, y);
+  }
+  parent = merge_leftovers(vx, label, num_ranks, params, tau, apart);
   for (std::size_t c = 0; c < nv; ++c)
     if (label[c] != kNone)
       label[c] = static_cast<std::int32_t>(find_root(parent, static_cast<std::uint32_t>(label[c])));

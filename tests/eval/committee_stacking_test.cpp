@@ -5,16 +5,14 @@
 // default refit mode is unchanged, and bad option values are rejected.
 #include <gtest/gtest.h>
 
-#include <array>
 #include <cmath>
-#include <cstdio>
-#include <memory>
 #include <string>
 
 #include "scenelab/core/error.hpp"
 #include "scenelab/eval/boosted_node_model.hpp"
 #include "scenelab/eval/experiment.hpp"
 #include "stacking_fixture.hpp"
+#include "support/run_cli.hpp"
 #include "support/synthetic_scenes.hpp"
 
 namespace scenelab {
@@ -79,7 +77,8 @@ TEST(CommitteeStacking, LevelOneTestColumnsAreTheMeanOfTheInnerModelsProbabiliti
   ASSERT_EQ(sets.size(), 3u);
   std::vector<BoostedTrees> members;
   for (const auto& t : sets)
-    members.push_back(fit_boosted_node_model(ds, t, p, r.boosted_depth, 20));
+    members.push_back(
+        fit_boosted_node_model(ds, t, p, r.boosted_depth, p.boosted.rounds_grid.back()));
   const auto raw = ds.scenes[0].raw_node_features.cols();
   // Training scenes: each one's own held-out member (the same trees as the committee's).
   for (std::size_t f = 0; f < held.size(); ++f)
@@ -118,7 +117,8 @@ TEST(CommitteeStacking, ContextTestColumnsAreTheLevelTwoCommitteeOnLevelOneCommi
   const auto sets = inner_training_sets(fold.train, p.boosted.inner_folds, &held);
   // Level 1 by hand: members, out-of-fold scores of the training scenes, committee on the test.
   std::vector<BoostedTrees> level1;
-  for (const auto& t : sets) level1.push_back(fit_boosted_node_model(ds, t, p, 2, 20));
+  for (const auto& t : sets)
+    level1.push_back(fit_boosted_node_model(ds, t, p, choice.depth, choice.rounds));
   std::vector<Eigen::MatrixXd> ctx(ds.scenes.size());
   for (std::size_t f = 0; f < held.size(); ++f)
     for (int s : held[f]) {
@@ -155,7 +155,7 @@ TEST(CommitteeStacking, ContextTestColumnsAreTheLevelTwoCommitteeOnLevelOneCommi
   for (int s : fold.test) {
     const Eigen::MatrixXd x = node_rows(ds, {s}, p, false).x;
     const Eigen::MatrixXd in = context_features(ds.scenes[static_cast<std::size_t>(s)], x,
-                                                mean_proba_log(level1, x, 20), -1, 0);
+                                                mean_proba_log(level1, x, choice.rounds), -1, 0);
     EXPECT_LT((columns(st, s).rightCols(3) - mean_proba_log(level2, in, 5)).cwiseAbs().maxCoeff(),
               1e-9)
         << "scene " << s;
@@ -177,7 +177,8 @@ TEST(CommitteeStacking, TestScenesTouchNoTrainingColumnOrCommitteeMember) {
     const SegmentDataset b = stack_boosted_scores(changed, fold, p, &rb);
     for (int s : fold.train) EXPECT_EQ(columns(a, s), columns(b, s)) << context << " " << s;
     EXPECT_EQ(columns(a, fold.test[1]), columns(b, fold.test[1]));
-    EXPECT_NE(columns(a, fold.test[0]), columns(b, fold.test[0]));  // the perturbation is seen
+    // The perturbation is seen in the stacked scores themselves, not only in the raw features.
+    EXPECT_NE(columns(a, fold.test[0]).rightCols(3), columns(b, fold.test[0]).rightCols(3));
     EXPECT_EQ(ra.boosted_scores, rb.boosted_scores);
     EXPECT_EQ(ra.context_scores, rb.context_scores);
     // Labels of every test scene changed: nothing at all moves.
@@ -274,17 +275,6 @@ TEST(CommitteeStacking, ExperimentsRunWithCommitteeScores) {
                    100.0 * static_cast<double>(correct) / static_cast<double>(total));
 }
 
-// Runs the CLI with stderr captured (the bad-option message must name the option).
-std::string cli_output(const std::string& args, int* status) {
-  const std::string cmd = std::string(SCENELAB_CLI) + " " + args + " 2>&1";
-  std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(cmd.c_str(), "r"), pclose);
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (pipe && fgets(buf.data(), static_cast<int>(buf.size()), pipe.get())) out += buf.data();
-  *status = pclose(pipe.release());
-  return out;
-}
-
 TEST(CommitteeStacking, BadOptionValuesAreRejected) {
   ExperimentParams p = testing::stacking_params();
   for (const char* bad : {"", "Committee", "mean", "refit "}) {
@@ -309,10 +299,10 @@ TEST(CommitteeStacking, BadOptionValuesAreRejected) {
   int status = 0;
   const std::string home = "../shared/data/cornell/home --variant parsimon --folds 4";
   std::string out =
-      cli_output("evaluate " + home + " --stack-gbt --stack-test-scores mean", &status);
+      testing::run_cli("evaluate " + home + " --stack-gbt --stack-test-scores mean", &status, true);
   EXPECT_NE(status, 0);
   EXPECT_NE(out.find("stack test scores must be refit or committee"), std::string::npos) << out;
-  out = cli_output("evaluate " + home + " --stack-test-scores committee", &status);
+  out = testing::run_cli("evaluate " + home + " --stack-test-scores committee", &status, true);
   EXPECT_NE(status, 0);
   EXPECT_NE(out.find("needs stacked scores"), std::string::npos) << out;
 }

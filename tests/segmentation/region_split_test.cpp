@@ -139,8 +139,22 @@ TEST(VoxelRegionSplit, GentlyCurvedSurfaceIsNotSplit) {
   EXPECT_EQ(on.num_segments, 1);
 }
 
+/// `a` with `b` beside it, shifted by dy metres along y (separate surfaces, separate regions).
+Scene beside(Scene a, const Scene& b, float dy) {
+  for (std::size_t p = 0; p < b.size(); ++p) {
+    a.xyz.push_back(b.xyz[p] + Eigen::Vector3f(0.0f, dy, 0.0f));
+    a.rgb.push_back(b.rgb[p]);
+  }
+  return a;
+}
+
 TEST(VoxelRegionSplit, DeterministicAndThreadIndependent) {
-  const Scene s = surface([](float x) { return stepped(x); }, 2.0f);
+  // Four separate stepped surfaces (8, 9, 8 and 7 mm), so that both threads get regions to test.
+  Scene s = surface([](float x) { return stepped(x); }, 2.0f);
+  s = beside(s, surface([](float x) { return stepped(x, 0.009f); }, 2.0f), 0.9f);
+  s = beside(s, surface([](float x) { return stepped(1.2f - x); }, 2.0f), 1.8f);
+  s = beside(s, surface([](float x) { return stepped(x, 0.007f); }, 2.0f), -0.9f);
+  s.sensor_origin = Eigen::Vector3d(0.6, 0.75, 2.0);
   SegmentationParams prm = SegmentationParams::fused_scene();
   prm.voxel_split_step = 0.006;
   prm.threads = 1;
@@ -150,7 +164,11 @@ TEST(VoxelRegionSplit, DeterministicAndThreadIndependent) {
   const Segmentation c = segment_scene(s, prm);
   EXPECT_EQ(a.segment, b.segment);
   EXPECT_EQ(a.segment, c.segment);
-  EXPECT_GE(a.num_segments, 2);
+  EXPECT_EQ(a.segment_size, c.segment_size);
+  // More than one region was split (each surface is one region without the split).
+  prm.voxel_split_step = 0.0;
+  EXPECT_EQ(segment_scene(s, prm).num_segments, 4);
+  EXPECT_GE(a.num_segments, 6);
 }
 
 TEST(VoxelRegionSplit, BadParameter) {

@@ -55,10 +55,11 @@ enum class GrowthMethod {
   points,
   /// The fused-scene variant: the points are grouped into voxels of voxel_size; normals by PCA over
   /// the voxel centroids within a depth-scaled radius; region growing over 26-adjacent voxels with
-  /// a
-  /// normal test against the neighbour (voxel_local_angle_deg, the paper's smoothness rule) and
+  /// a normal test against the neighbour (voxel_local_angle_deg, the paper's smoothness rule) and
   /// against the segment's own plane fit (voxel_region_angle_deg), and a step test (distance along
-  /// the normal below the noise-scaled tolerance tau(d)); then adjacent segments with compatible
+  /// the normal below the noise-scaled tolerance tau(d)); grown regions made of two parallel
+  /// surfaces a small step apart are split (voxel_split_step); then adjacent segments with
+  /// compatible
   /// planes and a step-free border are merged, and segments below voxel_min_segment_size points are
   /// absorbed into their neighbours (small_segment_policy); segments still below
   /// voxel_leftover_size join a same-colour neighbour (the leftover merge). Every point takes its
@@ -231,8 +232,8 @@ struct SegmentationParams {
   /// between this and 0.7 tau(d) (larger gaps are the sensor's: disparity terraces and layers of
   /// far walls), over at least 20 border pairs; and when each side is one connected piece (at
   /// most 5% of the region's voxels in fragments). Sides are tested again (2 levels); the merge
-  /// passes do not join the two sides of a split again. Tuned on the six tuning scenes: 6 mm
-  /// (docs/segmentation.md).
+  /// passes (and the leftover merge) do not join the two sides of a split again. Tuned on the six
+  /// tuning scenes: 6 mm (docs/segmentation.md).
   double voxel_split_step = 0.006;
 
   /// The paper's rule everywhere (method points): the defaults above without the voxel method.
