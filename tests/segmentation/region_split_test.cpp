@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "check_coverage.hpp"
 #include "scenelab/segmentation/segmentation.hpp"
 
 namespace scenelab {
@@ -47,16 +48,7 @@ float stepped(float x, float step = 0.008f) {
   return step * std::clamp((x - 0.57f) / 0.06f, 0.0f, 1.0f);
 }
 
-void check_coverage(const Scene& s, const Segmentation& seg) {
-  ASSERT_EQ(seg.segment.size(), s.size());
-  std::vector<int> count(static_cast<std::size_t>(seg.num_segments), 0);
-  for (std::int32_t l : seg.segment) {
-    ASSERT_NE(l, kNone);
-    ASSERT_LT(l, seg.num_segments);
-    ++count[static_cast<std::size_t>(l)];
-  }
-  EXPECT_EQ(count, seg.segment_size);
-}
+using testing::check_coverage;
 
 /// The largest segment's share of the points with x in [x0, x1).
 double majority_share(const Scene& s, const Segmentation& seg, float x0, float x1,

@@ -9,6 +9,7 @@
 #include <numeric>
 #include <set>
 
+#include "check_coverage.hpp"
 #include "scenelab/segmentation/quality.hpp"
 #include "scenelab/segmentation/segmentation.hpp"
 #include "segmentation/synthetic_scene.hpp"
@@ -98,25 +99,7 @@ void check_growth_rule(const Scene& s, const Segmentation& seg, const Segmentati
   for (const auto& [id, r] : roots) EXPECT_EQ(r.size(), 1u) << "segment " << id << " not connected";
 }
 
-void check_coverage(const Scene& s, const Segmentation& seg) {
-  ASSERT_EQ(seg.segment.size(), s.size());
-  std::vector<int> count(static_cast<std::size_t>(seg.num_segments), 0);
-  std::size_t valid = 0;
-  for (std::size_t p = 0; p < s.size(); ++p) {
-    if (!s.xyz[p].allFinite()) {
-      EXPECT_EQ(seg.segment[p], kNone) << "invalid point " << p;
-      continue;
-    }
-    ++valid;
-    ASSERT_GE(seg.segment[p], 0) << "valid point " << p << " has no segment";
-    ASSERT_LT(seg.segment[p], seg.num_segments);
-    ++count[static_cast<std::size_t>(seg.segment[p])];
-  }
-  EXPECT_EQ(seg.valid_points, valid);
-  EXPECT_EQ(count, seg.segment_size);
-  for (int c : count) EXPECT_GT(c, 0);
-  EXPECT_TRUE(std::is_sorted(count.rbegin(), count.rend())) << "ids not by decreasing size";
-}
+using testing::check_coverage;
 
 TEST(Segmentation, EveryValidPointInExactlyOneSegmentUnorganized) {
   const Scene s = small_fused();

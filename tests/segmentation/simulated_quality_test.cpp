@@ -18,6 +18,7 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <type_traits>
 
 #include "scenelab/graph/segment_graph.hpp"
 #include "scenelab/segmentation/quality.hpp"
@@ -61,32 +62,19 @@ TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
   int scenes = 0;
   bool custom = false;
   const std::vector<std::uint64_t> seeds = testing::sim_seeds(custom);
-  // SCENELAB_SIM_REGION_STEP=<metres>: the figures with voxel_merge_region_step at that value
-  // (printed; only the structural checks are asserted, as for other seeds).
+  // SCENELAB_SIM_<NAME>=<value>: the figures with that parameter at that value (printed; only the
+  // structural checks are asserted, as for other seeds).
   SegmentationParams params;
-  const char* region_step = std::getenv("SCENELAB_SIM_REGION_STEP");
-  if (region_step != nullptr && *region_step != '\0') {
-    params.voxel_merge_region_step = std::stod(region_step);
+  const auto override_from_env = [&custom](const char* name, auto& field) {
+    const char* value = std::getenv(name);
+    if (value == nullptr || *value == '\0') return;
+    field = static_cast<std::remove_reference_t<decltype(field)>>(std::stod(value));
     custom = true;
-  }
-  // SCENELAB_SIM_SPLIT_STEP=<metres>: the same with voxel_split_step at that value (0: off).
-  const char* split_step = std::getenv("SCENELAB_SIM_SPLIT_STEP");
-  if (split_step != nullptr && *split_step != '\0') {
-    params.voxel_split_step = std::stod(split_step);
-    custom = true;
-  }
-  // SCENELAB_SIM_LEFTOVER_GAP=<metres>: the same with voxel_leftover_gap at that value.
-  const char* leftover_gap = std::getenv("SCENELAB_SIM_LEFTOVER_GAP");
-  if (leftover_gap != nullptr && *leftover_gap != '\0') {
-    params.voxel_leftover_gap = std::stod(leftover_gap);
-    custom = true;
-  }
-  // SCENELAB_SIM_LEFTOVER_FLUSH=<points>: the same with voxel_leftover_flush_size at that value.
-  const char* leftover_flush = std::getenv("SCENELAB_SIM_LEFTOVER_FLUSH");
-  if (leftover_flush != nullptr && *leftover_flush != '\0') {
-    params.voxel_leftover_flush_size = std::stoi(leftover_flush);
-    custom = true;
-  }
+  };
+  override_from_env("SCENELAB_SIM_REGION_STEP", params.voxel_merge_region_step);  // metres
+  override_from_env("SCENELAB_SIM_SPLIT_STEP", params.voxel_split_step);          // metres, 0: off
+  override_from_env("SCENELAB_SIM_LEFTOVER_GAP", params.voxel_leftover_gap);      // metres
+  override_from_env("SCENELAB_SIM_LEFTOVER_FLUSH", params.voxel_leftover_flush_size);  // points
   for (const char* kind : {"office", "home"})
     for (std::uint64_t seed : seeds) {
       const testing::SimScene sim_scene = testing::capture_sim_scene(kind, seed);

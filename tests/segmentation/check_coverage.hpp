@@ -1,0 +1,36 @@
+// Test helper shared by the segmentation tests: every valid point of the scene lies in exactly
+// one segment, invalid (non-finite) points in none, and the segmentation's own counts agree (ids
+// by decreasing size, none empty).
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstddef>
+#include <vector>
+
+#include "scenelab/segmentation/segmentation.hpp"
+
+namespace scenelab::testing {
+
+inline void check_coverage(const Scene& s, const Segmentation& seg) {
+  ASSERT_EQ(seg.segment.size(), s.size());
+  std::vector<int> count(static_cast<std::size_t>(seg.num_segments), 0);
+  std::size_t valid = 0;
+  for (std::size_t p = 0; p < s.size(); ++p) {
+    if (!s.xyz[p].allFinite()) {
+      EXPECT_EQ(seg.segment[p], kNone) << "invalid point " << p;
+      continue;
+    }
+    ++valid;
+    ASSERT_GE(seg.segment[p], 0) << "valid point " << p << " has no segment";
+    ASSERT_LT(seg.segment[p], seg.num_segments);
+    ++count[static_cast<std::size_t>(seg.segment[p])];
+  }
+  EXPECT_EQ(seg.valid_points, valid);
+  EXPECT_EQ(count, seg.segment_size);
+  for (int c : count) EXPECT_GT(c, 0);
+  EXPECT_TRUE(std::is_sorted(count.rbegin(), count.rend())) << "ids not by decreasing size";
+}
+
+}  // namespace scenelab::testing
