@@ -8,6 +8,9 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <array>
+#include <boost/graph/boykov_kolmogorov_max_flow.hpp>
+#include <boost/graph/compressed_sparse_row_graph.hpp>
+#include <boost/property_map/function_property_map.hpp>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -333,6 +336,112 @@ bool kept_apart(std::vector<std::uint32_t>& parent, const RankPairs& apart, std:
   return false;
 }
 
+/// Session 6 (s6-cut; SegmentationParams::voxel_split_cut_smoothness): relabels the two sides
+/// of a region (side, from the two-means partition) by alternating a plane fit per side (to the
+/// smoothed centroids xs) with an s-t minimum cut of a data term (squared distance to each side's
+/// plane in units of `scale`, capped) plus `smoothness` per adjacent pair of different sides.
+/// local maps a voxel to its position in the region (-1 outside). False when a side runs empty.
+bool cut_partition(const Voxels& vx, const std::vector<std::uint32_t>& region,
+                   const std::vector<std::int32_t>& local, const std::vector<Eigen::Vector3d>& xs,
+                   double scale, double smoothness, std::size_t min_side,
+                   std::vector<std::uint8_t>& side) {
+  using Graph =
+      boost::compressed_sparse_row_graph<boost::directedS, boost::no_property, boost::no_property,
+                                         boost::no_property, std::uint32_t, std::uint32_t>;
+  using Edge = boost::graph_traits<Graph>::edge_descriptor;
+  constexpr int kRounds = 5;
+  constexpr double kCap = 9.0;
+  const std::size_t n = region.size();
+  const auto src = static_cast<std::uint32_t>(n), snk = static_cast<std::uint32_t>(n + 1);
+  const double inv2 = 1.0 / (scale * scale);
+  // Arcs in pairs (2k and 2k + 1 are each other's reverse), then put in CSR (source) order.
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> arcs, sorted;
+  std::vector<double> cap, residual;
+  std::vector<std::uint32_t> order, pos, rev, target;
+  std::vector<Edge> pred;
+  std::vector<boost::default_color_type> colour;
+  std::vector<long> distance;
+  for (int round = 0; round < kRounds; ++round) {
+    PlaneSums sums[2];
+    for (std::size_t i = 0; i < n; ++i)
+      sums[side[i]].add(xs[i], vx.normal[region[i]].cast<double>());
+    if (sums[0].m < static_cast<double>(min_side) || sums[1].m < static_cast<double>(min_side))
+      return false;
+    const PlaneFit pf[2] = {sums[0].fit(), sums[1].fit()};
+    arcs.clear();
+    cap.clear();
+    const auto add_pair = [&](std::uint32_t a, std::uint32_t b, double ab, double ba) {
+      arcs.emplace_back(a, b);
+      arcs.emplace_back(b, a);
+      cap.push_back(ab);
+      cap.push_back(ba);
+    };
+    for (std::size_t i = 0; i < n; ++i) {
+      double cost[2];
+      for (int l = 0; l < 2; ++l) {
+        const double d = pf[l].normal.dot(xs[i] - pf[l].mean);
+        cost[l] = std::min(d * d * inv2, kCap);
+      }
+      // Side 0 is the source's: cutting source -> i puts i on side 1 (pays cost[1]).
+      const double lo = std::min(cost[0], cost[1]);
+      const auto v = static_cast<std::uint32_t>(i);
+      if (cost[1] > lo) add_pair(src, v, cost[1] - lo, 0.0);
+      if (cost[0] > lo) add_pair(v, snk, cost[0] - lo, 0.0);
+      const std::uint32_t u = region[i];
+      for (std::uint32_t k = vx.nb_begin[u]; k < vx.nb_begin[u + 1]; ++k) {
+        const std::int32_t j = local[vx.nb[k]];
+        if (j <= static_cast<std::int32_t>(i)) continue;
+        add_pair(v, static_cast<std::uint32_t>(j), smoothness, smoothness);
+      }
+    }
+    const std::size_t na = arcs.size();
+    order.resize(na);
+    std::iota(order.begin(), order.end(), 0u);
+    std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
+      return arcs[a].first < arcs[b].first;
+    });
+    pos.resize(na);
+    for (std::size_t k = 0; k < na; ++k) pos[order[k]] = static_cast<std::uint32_t>(k);
+    sorted.resize(na);
+    residual.resize(na);
+    rev.resize(na);
+    target.resize(na);
+    for (std::size_t a = 0; a < na; ++a) {
+      sorted[pos[a]] = arcs[a];
+      residual[pos[a]] = cap[a];
+      rev[pos[a]] = pos[a ^ 1u];
+      target[pos[a]] = arcs[a].second;
+    }
+    const Graph g(boost::edges_are_sorted, sorted.begin(), sorted.end(), n + 2);
+    const auto edge_index = boost::get(boost::edge_index, g);
+    const auto vertex_index = boost::get(boost::vertex_index, g);
+    auto res = boost::make_iterator_property_map(residual.begin(), edge_index);
+    const std::uint32_t* tp = target.data();
+    const std::uint32_t* rp = rev.data();
+    auto reverse = boost::make_function_property_map<Edge>(
+        [tp, rp](const Edge& e) { return Edge(tp[e.idx], rp[e.idx]); });
+    pred.assign(n + 2, Edge());
+    colour.assign(n + 2, boost::white_color);
+    distance.assign(n + 2, 0);
+    // (Boost reads the capacities only to start the residuals: both maps may be one array.)
+    boost::boykov_kolmogorov_max_flow(
+        g, res, res, reverse, boost::make_iterator_property_map(pred.begin(), vertex_index),
+        boost::make_iterator_property_map(colour.begin(), vertex_index),
+        boost::make_iterator_property_map(distance.begin(), vertex_index), vertex_index, src, snk);
+    bool changed = false;
+    for (std::size_t i = 0; i < n; ++i) {
+      // Black: in the source's tree, reachable from it in the residual graph (side 0).
+      const std::uint8_t s_new = colour[i] == boost::black_color ? 0 : 1;
+      changed |= s_new != side[i];
+      side[i] = s_new;
+    }
+    if (!changed) break;
+  }
+  std::size_t ones = 0;
+  for (std::uint8_t v : side) ones += v;
+  return ones >= min_side && n - ones >= min_side;
+}
+
 /// Session 6: splits grown regions made of two parallel surfaces (SegmentationParams::
 /// voxel_split_step; docs/segmentation.md, "The voxel method", step 2b). Relabels the voxels of
 /// every split region by connected components of its two sides (new ranks after num_ranks) and
@@ -517,6 +626,9 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params,
       }
       if (!changed) break;
     }
+    if (split && params.voxel_split_cut_smoothness > 0.0)
+      split = cut_partition(vx, region, local, xs, 0.5 * min_gap, params.voxel_split_cut_smoothness,
+                            kMinSideVoxels, side);
     PlaneSums sides[2];
     std::int64_t points[2] = {0, 0};
     for (std::size_t i = 0; i < n && split; ++i) {

@@ -7,6 +7,7 @@
 // SCENELAB_SIM_DUMP=1 also prints each impure segment's part composition (segment_dump.hpp);
 // SCENELAB_SIM_REGION_STEP=<metres> runs with voxel_merge_region_step at that value,
 // SCENELAB_SIM_SPLIT_STEP=<metres> with voxel_split_step at that value,
+// SCENELAB_SIM_SPLIT_CUT=<weight> with voxel_split_cut_smoothness (the step-following cut),
 // SCENELAB_SIM_LEFTOVER_GAP=<metres> with voxel_leftover_gap, SCENELAB_SIM_LEFTOVER_FLUSH=<points>
 // with voxel_leftover_flush_size.
 #include <gtest/gtest.h>
@@ -73,6 +74,12 @@ TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
   const char* split_step = std::getenv("SCENELAB_SIM_SPLIT_STEP");
   if (split_step != nullptr && *split_step != '\0') {
     params.voxel_split_step = std::stod(split_step);
+    custom = true;
+  }
+  // SCENELAB_SIM_SPLIT_CUT=<weight>: the same with voxel_split_cut_smoothness at that value.
+  const char* split_cut = std::getenv("SCENELAB_SIM_SPLIT_CUT");
+  if (split_cut != nullptr && *split_cut != '\0') {
+    params.voxel_split_cut_smoothness = std::stod(split_cut);
     custom = true;
   }
   // SCENELAB_SIM_LEFTOVER_GAP=<metres>: the same with voxel_leftover_gap at that value.

@@ -113,6 +113,8 @@ inline void validate(const SegmentationParams& params) {
     fail("voxel_merge_region_step", "must be in [0, 1) metres (0: off)");
   if (!(params.voxel_split_step >= 0.0 && params.voxel_split_step < 1.0))
     fail("voxel_split_step", "must be in [0, 1) metres (0: off)");
+  if (!(params.voxel_split_cut_smoothness >= 0.0 && params.voxel_split_cut_smoothness <= 100.0))
+    fail("voxel_split_cut_smoothness", "must be in [0, 100] (0: the two-means partition)");
 }
 
 inline GrowthMethod resolve_method(const Scene& scene, const SegmentationParams& params) {
