@@ -515,7 +515,9 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params,
     std::vector<std::int32_t> comp;
     std::vector<std::vector<std::uint32_t>> comp_voxels;
   };
-  auto analyse = [&](const std::vector<std::uint32_t>& region, Scratch& sc) {
+  // use_cut: the step-following partition (voxel_split_cut_smoothness) instead of the two-means
+  // one; it is tried only on regions whose two-means partition the guards refuse (test_region).
+  auto analyse = [&](const std::vector<std::uint32_t>& region, Scratch& sc, bool use_cut) {
     Decision out;
     auto& local = sc.local;
     auto& xs = sc.xs;
@@ -626,7 +628,7 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params,
       }
       if (!changed) break;
     }
-    if (split && params.voxel_split_cut_smoothness > 0.0)
+    if (split && use_cut)
       split = cut_partition(vx, region, local, xs, 0.5 * min_gap, params.voxel_split_cut_smoothness,
                             kMinSideVoxels, side);
     PlaneSums sides[2];
@@ -795,6 +797,11 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params,
     if (!split) out = Decision{};
     return out;
   };
+  const auto test_region = [&](const std::vector<std::uint32_t>& region, Scratch& sc) {
+    Decision d = analyse(region, sc, false);
+    if (!d.split && params.voxel_split_cut_smoothness > 0.0) d = analyse(region, sc, true);
+    return d;
+  };
   // The regions grown are tested in parallel (the test reads only the voxels and the region), in
   // `threads` parts of about equal voxel counts; the splits are applied in the regions' order, so
   // the output does not depend on the number of threads. Sides are tested again afterwards.
@@ -816,7 +823,7 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params,
       sc.local.assign(nv, -1);
       for (std::size_t pt = pb; pt < pe; ++pt)
         for (std::size_t w = bound[pt]; w < bound[pt + 1]; ++w)
-          decided[w] = analyse(work[w].voxels, sc);
+          decided[w] = test_region(work[w].voxels, sc);
     });
   }
   Scratch seq;
@@ -824,7 +831,7 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params,
   std::vector<std::int32_t>& local = seq.local;
   for (std::size_t w = 0; w < work.size(); ++w) {
     // (work grows while it is walked: copy what is needed.)
-    Decision d = w < first ? std::move(decided[w]) : analyse(work[w].voxels, seq);
+    Decision d = w < first ? std::move(decided[w]) : test_region(work[w].voxels, seq);
     if (!d.split) continue;
     const std::vector<std::uint32_t> region = work[w].voxels;
     const std::int32_t rank = work[w].rank;

@@ -234,14 +234,15 @@ struct SegmentationParams {
   /// passes do not join the two sides of a split again. Tuned on the six tuning scenes: 6 mm
   /// (docs/segmentation.md).
   double voxel_split_step = 0.006;
-  /// Session 6 (s6-cut), the partition voxel_split_step tests: 0 (the default) is the two-means
-  /// cut of the offsets and its parallel-plane refinement above. Above 0, that partition only
-  /// starts a step-following one: each side gets its own plane (fit to its smoothed centroids) and
-  /// the region's voxels are labelled by an s-t minimum cut (Boost.Graph's Boykov-Kolmogorov max
-  /// flow) of a data term, each voxel's squared distance to each plane in units of half
-  /// voxel_split_step (capped at 9), plus this weight per pair of adjacent voxels of different
-  /// labels; planes and cut alternate (at most 5 rounds). The same guards then decide the split.
-  /// Off by default: measured on the tuning scenes only (docs/segmentation.md, docs/results.md).
+  /// Session 6 (s6-cut), a second partition for voxel_split_step: 0 (the default) uses only the
+  /// two-means cut of the offsets and its parallel-plane refinement above. Above 0, a region whose
+  /// two-means partition the guards refuse is tried again with a step-following one started from
+  /// it: each side gets its own plane (fit to its smoothed centroids) and the region's voxels are
+  /// labelled by an s-t minimum cut (Boost.Graph's Boykov-Kolmogorov max flow) of a data term,
+  /// each voxel's squared distance to each plane in units of half voxel_split_step (capped at 9),
+  /// plus this weight per pair of adjacent voxels of different labels; planes and cut alternate
+  /// (at most 5 rounds). The same guards then decide the split. Off by default: measured on the
+  /// tuning scenes only (docs/segmentation.md, docs/results.md). In [0, 100].
   double voxel_split_cut_smoothness = 0.0;
 
   /// The paper's rule everywhere (method points): the defaults above without the voxel method.
