@@ -1,11 +1,10 @@
 // Tests of the step-following partition of the region split (SegmentationParams::
 // voxel_split_cut_smoothness, session 6, s6-cut): a floor made of a flat plane and, 8 mm above it
-// across a gentle ramp, a second plane that tilts up away from the step. The two-means cut of the
-// offsets along the mean normal follows the tilt (it cuts the tilted plane where its offsets pass
-// the middle), so the gap test sees no step at that border and the region stays whole; the
-// minimum cut of the two planes' distances follows the step and the region is split there. The
-// flat and the curved surfaces of region_split_test.cpp stay whole with the cut; the output is
-// deterministic and thread-independent; the parameter is validated.
+// across a gentle ramp, a second plane that tilts up 3 cm/m away from the step. With the default
+// two-means partition the region stays whole (the guards refuse its partition); with the minimum
+// cut of the two planes' distances it is split at the step. A flat and a curved surface stay
+// whole with the cut; the output is deterministic and thread-independent; the parameter is
+// validated.
 #include <gtest/gtest.h>
 
 #include <algorithm>
