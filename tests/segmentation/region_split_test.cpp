@@ -174,5 +174,78 @@ TEST(VoxelRegionSplit, BadParameter) {
   EXPECT_THROW(segment_scene(s, prm), InvalidArgument);
 }
 
+// The step-following partition (SegmentationParams::voxel_split_cut_smoothness, s6-cut): a floor
+// made of a flat plane and, 8 mm above it across a gentle ramp, a second plane that tilts up 3 cm/m
+// away from the step. The default two-means partition leaves it whole (the guards refuse it); the
+// minimum cut of the two planes' distances splits it at the step.
+
+/// Flat for x < 0.57 m; a ramp to `step` at x = 0.63 m; beyond, a plane rising by `slope` per
+/// metre of x.
+float tilted_step(float x, float step, float slope) {
+  const float ramp = step * std::clamp((x - 0.57f) / 0.06f, 0.0f, 1.0f);
+  return ramp + slope * std::max(0.0f, x - 0.63f);
+}
+
+TEST(VoxelRegionSplitCut, TiltedSecondPlaneIsSplitByTheCutOnly) {
+  // The second plane rises 3 cm per metre (1.7 degrees): 8 mm above the first at the step, 25 mm
+  // at the far end.
+  const Scene s = surface([](float x) { return tilted_step(x, 0.008f, 0.03f); }, 1.0f);
+  SegmentationParams prm = SegmentationParams::fused_scene();
+  EXPECT_EQ(prm.voxel_split_cut_smoothness, 0.0);  // off by default
+  const Segmentation two_means = segment_scene(s, prm);
+  EXPECT_EQ(two_means.num_segments, 1);
+  prm.voxel_split_cut_smoothness = 0.5;
+  const Segmentation cut = segment_scene(s, prm);
+  std::int32_t low = kNone, high = kNone;
+  EXPECT_GT(majority_share(s, cut, 0.0f, 0.54f, low), 0.98);
+  EXPECT_GT(majority_share(s, cut, 0.66f, 1.2f, high), 0.98);
+  EXPECT_NE(low, high);
+  EXPECT_GE(cut.num_segments, 2);
+  EXPECT_LE(cut.num_segments, 3);
+  // Without the split at all the region is one segment (the growth crosses the ramp).
+  prm.voxel_split_step = 0.0;
+  EXPECT_EQ(segment_scene(s, prm).num_segments, 1);
+}
+
+TEST(VoxelRegionSplitCut, FlatAndCurvedSurfacesAreNotSplit) {
+  SegmentationParams prm = SegmentationParams::fused_scene();
+  prm.voxel_split_cut_smoothness = 0.5;
+  const Scene flat = surface([](float) { return 0.0f; }, 1.0f);
+  EXPECT_EQ(segment_scene(flat, prm).num_segments, 1);
+  // A cylinder of radius 2 m (90 mm of sagitta over the 1.2 m).
+  const Scene arc = surface(
+      [](float x) {
+        const float u = x - 0.6f;
+        return std::sqrt(4.0f - u * u) - 2.0f;
+      },
+      1.0f);
+  EXPECT_EQ(segment_scene(arc, prm).num_segments, 1);
+}
+
+TEST(VoxelRegionSplitCut, DeterministicAndThreadIndependent) {
+  const Scene s = surface([](float x) { return tilted_step(x, 0.008f, 0.03f); }, 1.0f);
+  SegmentationParams prm = SegmentationParams::fused_scene();
+  prm.voxel_split_cut_smoothness = 0.5;
+  prm.threads = 1;
+  const Segmentation a = segment_scene(s, prm);
+  const Segmentation b = segment_scene(s, prm);
+  prm.threads = 2;
+  const Segmentation c = segment_scene(s, prm);
+  EXPECT_EQ(a.segment, b.segment);
+  EXPECT_EQ(a.segment, c.segment);
+  EXPECT_GE(a.num_segments, 2);
+}
+
+TEST(VoxelRegionSplitCut, BadParameter) {
+  const Scene s = surface([](float) { return 0.0f; }, 1.0f);
+  SegmentationParams prm = SegmentationParams::fused_scene();
+  prm.voxel_split_cut_smoothness = -0.1;
+  EXPECT_THROW(segment_scene(s, prm), InvalidArgument);
+  prm.voxel_split_cut_smoothness = 101.0;
+  EXPECT_THROW(segment_scene(s, prm), InvalidArgument);
+  prm.voxel_split_cut_smoothness = std::nan("");
+  EXPECT_THROW(segment_scene(s, prm), InvalidArgument);
+}
+
 }  // namespace
 }  // namespace scenelab

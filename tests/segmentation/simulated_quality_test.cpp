@@ -7,6 +7,7 @@
 // SCENELAB_SIM_DUMP=1 also prints each impure segment's part composition (segment_dump.hpp);
 // SCENELAB_SIM_REGION_STEP=<metres> runs with voxel_merge_region_step at that value,
 // SCENELAB_SIM_SPLIT_STEP=<metres> with voxel_split_step at that value,
+// SCENELAB_SIM_SPLIT_CUT=<weight> with voxel_split_cut_smoothness (the step-following cut),
 // SCENELAB_SIM_LEFTOVER_GAP=<metres> with voxel_leftover_gap, SCENELAB_SIM_LEFTOVER_FLUSH=<points>
 // with voxel_leftover_flush_size.
 #include <gtest/gtest.h>
@@ -71,9 +72,10 @@ TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
     field = static_cast<std::remove_reference_t<decltype(field)>>(std::stod(value));
     custom = true;
   };
-  override_from_env("SCENELAB_SIM_REGION_STEP", params.voxel_merge_region_step);  // metres
-  override_from_env("SCENELAB_SIM_SPLIT_STEP", params.voxel_split_step);          // metres, 0: off
-  override_from_env("SCENELAB_SIM_LEFTOVER_GAP", params.voxel_leftover_gap);      // metres
+  override_from_env("SCENELAB_SIM_REGION_STEP", params.voxel_merge_region_step);   // metres
+  override_from_env("SCENELAB_SIM_SPLIT_STEP", params.voxel_split_step);           // metres, 0: off
+  override_from_env("SCENELAB_SIM_SPLIT_CUT", params.voxel_split_cut_smoothness);  // weight, 0: off
+  override_from_env("SCENELAB_SIM_LEFTOVER_GAP", params.voxel_leftover_gap);       // metres
   override_from_env("SCENELAB_SIM_LEFTOVER_FLUSH", params.voxel_leftover_flush_size);  // points
   for (const char* kind : {"office", "home"})
     for (std::uint64_t seed : seeds) {
