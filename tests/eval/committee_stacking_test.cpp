@@ -233,16 +233,7 @@ TEST(CommitteeStacking, RefitModeIsTheDefaultAndUnchanged) {
 
 TEST(CommitteeStacking, ExperimentsRunWithCommitteeScores) {
   const SegmentDataset ds = testing::stacking_dataset();
-  ExperimentParams p = committee_params(false);
-  p.variant = "parsimon";
-  p.trainer = "bcfw";
-  p.passes = 5;
-  p.inference = "exact";
-  p.warm_path = true;
-  p.path_passes = 3;
-  p.selection_score = "pooled";
-  p.max_folds = 1;
-  p.fold_threads = 1;
+  const ExperimentParams p = testing::small_parsimon(committee_params(false));
   SegmentDataset changed = ds;
   perturb(changed, make_folds(ds, 4)[0].test, true);
   const ExperimentReport a = run_experiment(ds, p), b = run_experiment(changed, p);

@@ -79,16 +79,7 @@ TEST(NestedStacking, TheCSelectionBuildsOneDatasetPerInnerSplit) {
 TEST(NestedStacking, OuterTestScenesDoNotTouchTheStackedCSelection) {
   const SegmentDataset ds = testing::stacking_dataset();
   for (const bool context : {false, true}) {
-    ExperimentParams p = testing::stacking_params();
-    p.variant = "parsimon";
-    p.trainer = "bcfw";
-    p.passes = 5;
-    p.inference = "exact";
-    p.warm_path = true;
-    p.path_passes = 3;
-    p.selection_score = "pooled";
-    p.max_folds = 1;
-    p.fold_threads = 1;
+    ExperimentParams p = testing::small_parsimon(testing::stacking_params());
     p.stack_boosted = !context;  // stack_context alone implies it
     p.stack_context = context;
     SegmentDataset changed = ds;

@@ -28,4 +28,19 @@ inline ExperimentParams stacking_params() {
   return p;
 }
 
+/// `base` turned into a small parsimon experiment on the fixture: bcfw with few passes, exact
+/// test inference, the warm C path with pooled selection, the first fold only, one thread.
+inline ExperimentParams small_parsimon(ExperimentParams base) {
+  base.variant = "parsimon";
+  base.trainer = "bcfw";
+  base.passes = 5;
+  base.inference = "exact";
+  base.warm_path = true;
+  base.path_passes = 3;
+  base.selection_score = "pooled";
+  base.max_folds = 1;
+  base.fold_threads = 1;
+  return base;
+}
+
 }  // namespace scenelab::testing

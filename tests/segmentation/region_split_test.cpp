@@ -65,6 +65,17 @@ double majority_share(const Scene& s, const Segmentation& seg, float x0, float x
   return total > 0 ? static_cast<double>(*it) / total : 0.0;
 }
 
+/// The two planes of a stepped surface (away from the ramp at 0.57-0.63 m) each lie in one
+/// segment, and the two are different; 2 or 3 segments in all.
+void expect_two_planes(const Scene& s, const Segmentation& seg) {
+  std::int32_t low = kNone, high = kNone;
+  EXPECT_GT(majority_share(s, seg, 0.0f, 0.54f, low), 0.98);
+  EXPECT_GT(majority_share(s, seg, 0.66f, 1.2f, high), 0.98);
+  EXPECT_NE(low, high);
+  EXPECT_GE(seg.num_segments, 2);
+  EXPECT_LE(seg.num_segments, 3);
+}
+
 TEST(VoxelRegionSplit, TwoParallelPlanesAreSplit) {
   // 8 mm apart, seen from 2 m (tau = 14 mm: the gap lies between 6 mm and 0.7 tau = 9.8 mm).
   const Scene s = surface([](float x) { return stepped(x); }, 1.0f);
@@ -77,13 +88,7 @@ TEST(VoxelRegionSplit, TwoParallelPlanesAreSplit) {
   prm.voxel_split_step = 0.006;
   const Segmentation on = segment_scene(s, prm);
   check_coverage(s, on);
-  std::int32_t low = kNone, high = kNone;
-  // Each plane (away from the ramp) lies in one segment, and the two are different.
-  EXPECT_GT(majority_share(s, on, 0.0f, 0.54f, low), 0.98);
-  EXPECT_GT(majority_share(s, on, 0.66f, 1.2f, high), 0.98);
-  EXPECT_NE(low, high);
-  EXPECT_GE(on.num_segments, 2);
-  EXPECT_LE(on.num_segments, 3);
+  expect_two_planes(s, on);
   // A gap test above the step keeps the region whole.
   prm.voxel_split_step = 0.009;
   EXPECT_EQ(segment_scene(s, prm).num_segments, 1);
@@ -196,12 +201,7 @@ TEST(VoxelRegionSplitCut, TiltedSecondPlaneIsSplitByTheCutOnly) {
   EXPECT_EQ(two_means.num_segments, 1);
   prm.voxel_split_cut_smoothness = 0.5;
   const Segmentation cut = segment_scene(s, prm);
-  std::int32_t low = kNone, high = kNone;
-  EXPECT_GT(majority_share(s, cut, 0.0f, 0.54f, low), 0.98);
-  EXPECT_GT(majority_share(s, cut, 0.66f, 1.2f, high), 0.98);
-  EXPECT_NE(low, high);
-  EXPECT_GE(cut.num_segments, 2);
-  EXPECT_LE(cut.num_segments, 3);
+  expect_two_planes(s, cut);
   // Without the split at all the region is one segment (the growth crosses the ramp).
   prm.voxel_split_step = 0.0;
   EXPECT_EQ(segment_scene(s, prm).num_segments, 1);
