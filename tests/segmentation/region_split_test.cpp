@@ -76,6 +76,20 @@ void expect_two_planes(const Scene& s, const Segmentation& seg) {
   EXPECT_LE(seg.num_segments, 3);
 }
 
+/// Segments `s` twice on one thread and once on two, expects the same output every time, and
+/// returns it.
+Segmentation segment_deterministically(const Scene& s, SegmentationParams prm) {
+  prm.threads = 1;
+  const Segmentation a = segment_scene(s, prm);
+  const Segmentation b = segment_scene(s, prm);
+  prm.threads = 2;
+  const Segmentation c = segment_scene(s, prm);
+  EXPECT_EQ(a.segment, b.segment);
+  EXPECT_EQ(a.segment, c.segment);
+  EXPECT_EQ(a.segment_size, c.segment_size);
+  return a;
+}
+
 TEST(VoxelRegionSplit, TwoParallelPlanesAreSplit) {
   // 8 mm apart, seen from 2 m (tau = 14 mm: the gap lies between 6 mm and 0.7 tau = 9.8 mm).
   const Scene s = surface([](float x) { return stepped(x); }, 1.0f);
@@ -154,14 +168,7 @@ TEST(VoxelRegionSplit, DeterministicAndThreadIndependent) {
   s.sensor_origin = Eigen::Vector3d(0.6, 0.75, 2.0);
   SegmentationParams prm = SegmentationParams::fused_scene();
   prm.voxel_split_step = 0.006;
-  prm.threads = 1;
-  const Segmentation a = segment_scene(s, prm);
-  const Segmentation b = segment_scene(s, prm);
-  prm.threads = 2;
-  const Segmentation c = segment_scene(s, prm);
-  EXPECT_EQ(a.segment, b.segment);
-  EXPECT_EQ(a.segment, c.segment);
-  EXPECT_EQ(a.segment_size, c.segment_size);
+  const Segmentation a = segment_deterministically(s, prm);
   // More than one region was split (each surface is one region without the split).
   prm.voxel_split_step = 0.0;
   EXPECT_EQ(segment_scene(s, prm).num_segments, 4);
@@ -226,13 +233,7 @@ TEST(VoxelRegionSplitCut, DeterministicAndThreadIndependent) {
   const Scene s = surface([](float x) { return tilted_step(x, 0.008f, 0.03f); }, 1.0f);
   SegmentationParams prm = SegmentationParams::fused_scene();
   prm.voxel_split_cut_smoothness = 0.5;
-  prm.threads = 1;
-  const Segmentation a = segment_scene(s, prm);
-  const Segmentation b = segment_scene(s, prm);
-  prm.threads = 2;
-  const Segmentation c = segment_scene(s, prm);
-  EXPECT_EQ(a.segment, b.segment);
-  EXPECT_EQ(a.segment, c.segment);
+  const Segmentation a = segment_deterministically(s, prm);
   EXPECT_GE(a.num_segments, 2);
 }
 
