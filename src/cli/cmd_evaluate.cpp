@@ -127,6 +127,15 @@ void add_common(CLI::App* cmd, CommonOptions& o) {
                   "the trees refitted on all training scenes (refit, default) or the mean of\n"
                   "the probabilities of the inner-fold trees that scored the training scenes\n"
                   "(committee)");
+  cmd->add_flag("--stack-edge-gbt", p.stack_edge_boosted,
+                "stacked edge scores: boosted trees on the training scenes' edges predict\n"
+                "whether the ends are parts of one object; their out-of-fold log-odds, binned\n"
+                "per fold, become more object-associative edge columns (an MRF variant with\n"
+                "edges; combinable with --stack-gbt; evaluate only)");
+  cmd->add_option("--stack-edge-block", p.stack_edge_block,
+                  "with --stack-edge-gbt: associative (after the leading associative edge\n"
+                  "columns, counted among them; default) or non_associative (after all edge\n"
+                  "columns)");
   cmd->add_option("--gbt-depth-grid", p.boosted.depth_grid,
                   "boosted trees: depths tried by the inner cross-validation (default 2 4)");
   cmd->add_option(
@@ -207,6 +216,10 @@ void run_evaluate(const CommonOptions& o, bool json) {
   out["stack_context"] = p.stack_context;
   out["context_vertical_feature"] = p.context_vertical_feature;
   out["stack_test_scores"] = p.stack_test_scores;
+  if (p.stack_edge_boosted) {  // absent without the option: outputs as before
+    out["stack_edge_gbt"] = true;
+    out["stack_edge_block"] = p.stack_edge_block;
+  }
   out["features"] = p.features;
   out["label_space"] = attr ? "attributes" : "classes";
   out["folds"] = static_cast<int>(r.folds.size());
@@ -264,6 +277,14 @@ void run_evaluate(const CommonOptions& o, bool json) {
       fold_list.back()["boosted"] = {
           {"depth", f.boosted_depth}, {"rounds", f.boosted_rounds}, {"inner_cv", bs}};
     }
+    if (f.edge_depth > 0) {
+      nlohmann::json es = nlohmann::json::array();
+      for (const auto& c : f.edge_scores) es.push_back({c[0], c[1], c[2]});
+      fold_list.back()["edge_boosted"] = {{"depth", f.edge_depth},
+                                          {"rounds", f.edge_rounds},
+                                          {"prior_log_loss", f.edge_prior_log_loss},
+                                          {"inner_cv_log_loss", es}};
+    }
     if (f.context_depth > 0) {
       nlohmann::json cs2 = nlohmann::json::array();
       for (const auto& c : f.context_scores) cs2.push_back({c[0], c[1], c[2]});
@@ -313,9 +334,10 @@ const Registration kTrain{
       cmd->callback([=] {
         ExperimentParams p = checked_params(*o);
         if (p.variant == "max_class") throw InvalidArgument("max_class is not a trainable model");
-        if (p.node_model != "mrf" || p.stack_boosted || p.stack_context)
+        if (p.node_model != "mrf" || p.stack_boosted || p.stack_context || p.stack_edge_boosted)
           throw InvalidArgument(
-              "--node-model gbt, --stack-gbt and --stack-context are evaluate options");
+              "--node-model gbt, --stack-gbt, --stack-context and --stack-edge-gbt are evaluate "
+              "options");
         if (p.average_candidate || p.final_model != "selected")
           throw InvalidArgument(
               "--average-candidate and --final-model average are evaluate options");

@@ -108,7 +108,28 @@ void check_boosted_options(const ExperimentParams& params) {
       (params.context_vertical_feature >= 0 && !params.stack_context))
     throw InvalidArgument("context vertical feature must be -1 or, with stack_context, >= 0; got " +
                           std::to_string(params.context_vertical_feature));
-  const bool used = params.node_model == "gbt" || stacking;
+  if (params.stack_edge_block != "associative" && params.stack_edge_block != "non_associative")
+    throw InvalidArgument("stack edge block must be associative or non_associative, got '" +
+                          params.stack_edge_block + "'");
+  if (params.stack_edge_block != "associative" && !params.stack_edge_boosted)
+    throw InvalidArgument("stack edge block '" + params.stack_edge_block +
+                          "' needs stack_edge_boosted");
+  if (params.stack_edge_boosted) {
+    // Stacked edge scores: extra edge columns of an MRF with edge terms over the classes.
+    if (params.node_model != "mrf")
+      throw InvalidArgument("stack_edge_boosted stacks edge scores into an MRF (node model mrf)");
+    if (params.variant != "assoc" && params.variant != "nonassoc" && params.variant != "parsimon")
+      throw InvalidArgument(
+          "stack_edge_boosted needs a variant with edge terms (assoc, nonassoc "
+          "or parsimon), got '" +
+          params.variant + "'");
+    if (params.stack_test_scores != "refit")
+      throw InvalidArgument(
+          "stack_edge_boosted scores the test edges by refitted trees: stack test scores must be "
+          "refit, got '" +
+          params.stack_test_scores + "'");
+  }
+  const bool used = params.node_model == "gbt" || stacking || params.stack_edge_boosted;
   if (!used) return;
   if (params.label_space != LabelSpace::classes)
     throw InvalidArgument("the boosted-tree node model labels classes, not attributes");

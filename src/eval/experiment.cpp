@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "scenelab/core/error.hpp"
+#include "scenelab/eval/boosted_edge_model.hpp"
 #include "scenelab/eval/boosted_node_model.hpp"
 
 #include "scenelab/inference/mip.hpp"
@@ -547,7 +548,17 @@ ExperimentReport run_experiment(const SegmentDataset& dataset, const ExperimentP
     // their raw node features (out-of-fold on the training scenes); every step below uses it.
     SegmentDataset stacked;
     if (params.stack_boosted) stacked = stack_boosted_scores(outer_dataset, fold, params, &fr);
-    const SegmentDataset& dataset = params.stack_boosted ? stacked : outer_dataset;
+    // Stacked edge scores: the edge trees read the outer dataset's features (never stacked
+    // node columns); their binned log-odds join the (object-)associative edge columns.
+    if (params.stack_edge_boosted)
+      stacked = stack_edge_scores(outer_dataset,
+                                  params.stack_boosted ? std::move(stacked) : outer_dataset, fold,
+                                  params, &fr);
+    const bool any_stack = params.stack_boosted || params.stack_edge_boosted;
+    const SegmentDataset& dataset = any_stack ? stacked : outer_dataset;
+    // The MRF's parameters: with stacked edge scores the inserted columns are associative.
+    const ExperimentParams mrf_params =
+        params.stack_edge_boosted ? edge_stacked_params(outer_dataset, params) : params;
     Model model;
     int majority = 0;
     if (max_class) {
@@ -567,14 +578,28 @@ ExperimentReport run_experiment(const SegmentDataset& dataset, const ExperimentP
         // test scenes scored by the trees of all its training scenes), at the depth and rounds
         // the outer fold's boosted selection chose.
         std::function<SegmentDataset(const Fold&)> nested;
-        if (params.stack_boosted) {
+        if (params.stack_boosted && !params.stack_edge_boosted) {
           const StackChoice choice{fr.boosted_depth, fr.boosted_rounds, fr.context_depth,
                                    fr.context_rounds};
           nested = [&outer_dataset, &params, choice](const Fold& split) {
             return stack_boosted_scores(outer_dataset, split, params, nullptr, &choice);
           };
+        } else if (params.stack_edge_boosted) {
+          // Both kinds of stacked columns recomputed from the split's training scenes alone, at
+          // the outer fold's depth and rounds.
+          const StackChoice choice{fr.boosted_depth, fr.boosted_rounds, fr.context_depth,
+                                   fr.context_rounds};
+          const EdgeStackChoice edge_choice{fr.edge_depth, fr.edge_rounds};
+          nested = [&outer_dataset, &params, choice, edge_choice](const Fold& split) {
+            return stack_edge_scores(
+                outer_dataset,
+                params.stack_boosted
+                    ? stack_boosted_scores(outer_dataset, split, params, nullptr, &choice)
+                    : outer_dataset,
+                split, params, nullptr, &edge_choice);
+          };
         }
-        sel = select_hyperparameters(dataset, fold.train, params, nested);
+        sel = select_hyperparameters(dataset, fold.train, mrf_params, nested);
         for (const auto& c : sel.candidates) {
           fr.c_scores.emplace_back(c.C, c.accuracy);
           fr.c_scores_bins.push_back(c.node_bins);
@@ -583,7 +608,7 @@ ExperimentReport run_experiment(const SegmentDataset& dataset, const ExperimentP
         sel.node_bins = {params.node_bins_grid[0]};
       }
       fr.C = sel.C;
-      ExperimentParams chosen = params;
+      ExperimentParams chosen = mrf_params;
       chosen.node_bins_grid.clear();
       if (!sel.node_bins.empty()) chosen.node_bins = sel.node_bins;
       fr.node_bins = chosen.node_bins;

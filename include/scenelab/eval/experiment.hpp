@@ -129,6 +129,16 @@ struct ExperimentParams {
   /// produced the training scenes' out-of-fold columns (then the log, as for the training
   /// columns), so training and test columns come from the same models.
   std::string stack_test_scores = "refit";
+  /// Stacked pairwise scores (eval/boosted_edge_model.hpp; an MRF variant with edges, refit test
+  /// scores): boosted trees on the training scenes' edges predict whether the ends are parts of
+  /// one object; their out-of-fold log-odds, binned per fold, become bins_per_feature more
+  /// object-associative edge columns (after the leading assoc_edge_columns). The trees' grid and
+  /// base parameters are `boosted`'s. Nested like stack_boosted inside the C selection.
+  bool stack_edge_boosted = false;
+  /// With stack_edge_boosted: where the stacked edge columns go. "associative": right after the
+  /// leading assoc_edge_columns, counted among them (parsimon: object-associative);
+  /// "non_associative": after every edge column (parsimon: the non-associative group).
+  std::string stack_edge_block = "associative";
   BoostedNodeParams boosted;
 };
 
@@ -154,6 +164,11 @@ struct FoldReport {
   /// stack_context: the level-2 model's chosen depth and rounds and its inner-CV candidates.
   int context_depth = 0, context_rounds = 0;
   std::vector<std::array<double, 3>> context_scores;
+  /// stack_edge_boosted: the edge trees' chosen depth and rounds, every candidate's pooled
+  /// out-of-fold log loss as (depth, rounds, log loss), and the base rate's log loss.
+  int edge_depth = 0, edge_rounds = 0;
+  std::vector<std::array<double, 3>> edge_scores;
+  double edge_prior_log_loss = 0.0;
 };
 
 struct ExperimentReport {
