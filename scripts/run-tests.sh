@@ -18,7 +18,10 @@ SCENELAB_BUILD_DIR=build bash scripts/build.sh
 (cd build && ctest --output-on-failure -j "$(nproc)" --timeout 900)
 
 echo "== AddressSanitizer + UndefinedBehaviorSanitizer build and tests" >&2
+# -O1 -g1 (line tables only) rather than RelWithDebInfo's -O2 -g: the sanitizer build is most of
+# CI's build time, and this halves it (one test file: 77 s -> 41 s); reports keep file:line.
 SCENELAB_BUILD_DIR=build-asan bash scripts/build.sh -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" \
   -DSCENELAB_SANITIZE=address,undefined -DSCENELAB_BUILD_BENCHMARKS=OFF
 export ASAN_OPTIONS=detect_leaks=0:abort_on_error=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1

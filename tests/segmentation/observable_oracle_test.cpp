@@ -363,6 +363,10 @@ TEST(SlowObservableOracle, BoundOnTheSimulatedScenes) {
   table << "\n";
   bool checked_determinism = false;
   OffsetBuckets all_buckets;
+  // Pure-point shares pooled over the scenes' evaluated points: ours, then per version pure and
+  // diluted (the target read over all points of the scenes rather than per scene).
+  double pooled_points = 0.0, pooled_ours = 0.0;
+  std::vector<double> pooled_pure(vs.size(), 0.0), pooled_diluted(vs.size(), 0.0);
   for (const char* kind : {"office", "home"})
     for (std::uint64_t seed : seeds) {
       const testing::SimScene sim_scene = testing::capture_sim_scene(kind, seed);
@@ -389,6 +393,8 @@ TEST(SlowObservableOracle, BoundOnTheSimulatedScenes) {
       const SegmentationQuality ours = evaluate_segmentation(truth, seg.segment);
       table << "| " << kind << ", seed " << seed << " | " << seg.num_segments << ", "
             << ours.pure_point_fraction << " |";
+      pooled_points += static_cast<double>(ours.points);
+      pooled_ours += ours.pure_point_fraction * static_cast<double>(ours.points);
       std::cout << kind << " seed " << seed << ": points " << s.size() << " faces "
                 << faces.num_faces << " contacts (exact / fused) " << contacts_exact.size() << " / "
                 << contacts_fused.size() << " | ours: segments " << seg.num_segments << " pure "
@@ -396,11 +402,14 @@ TEST(SlowObservableOracle, BoundOnTheSimulatedScenes) {
       std::cout << "  parallel contacts by exact offset, and their offset in the fused cloud:\n";
       buckets.print(std::cout);
       std::map<std::string, testing::OracleResult> result;
-      for (const Version& v : vs) {
+      for (std::size_t vi = 0; vi < vs.size(); ++vi) {
+        const Version& v = vs[vi];
         testing::OracleResult r =
             testing::join_contacts(faces, v.exact ? contacts_exact : contacts_fused, v.params);
         const SegmentationQuality q = evaluate_segmentation(truth, r.segment);
         const SegmentationQuality qd = evaluate_segmentation(truth, r.diluted);
+        pooled_pure[vi] += q.pure_point_fraction * static_cast<double>(q.points);
+        pooled_diluted[vi] += qd.pure_point_fraction * static_cast<double>(qd.points);
         std::cout << "  " << std::setw(26) << std::left << v.name << std::right << " pure "
                   << q.pure_point_fraction << " diluted " << qd.pure_point_fraction << " UE "
                   << q.under_segmentation_error << " segments " << r.num_segments << " (diluted "
@@ -612,6 +621,11 @@ TEST(SlowObservableOracle, BoundOnTheSimulatedScenes) {
                "cloud:\n";
   all_buckets.print(std::cout);
   std::cout << table.str();
+  std::cout << "pooled over the scenes' points: ours " << pooled_ours / pooled_points;
+  for (std::size_t vi = 0; vi < vs.size(); ++vi)
+    std::cout << " | " << vs[vi].name << " " << pooled_pure[vi] / pooled_points << " (diluted "
+              << pooled_diluted[vi] / pooled_points << ")";
+  std::cout << "\n";
 }
 
 }  // namespace

@@ -61,6 +61,9 @@ TEST(SimParts, WallsAndFloorAreOnePartPerPlane) {
 TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
   double sum_pure = 0.0;
   int scenes = 0;
+  // Pooled over the scenes' evaluated points (the target read over all points of the simulated
+  // scenes rather than per scene).
+  double pooled_pure = 0.0, pooled_points = 0.0;
   bool custom = false;
   const std::vector<std::uint64_t> seeds = testing::sim_seeds(custom);
   // SCENELAB_SIM_<NAME>=<value>: the figures with that parameter at that value (printed; only the
@@ -120,6 +123,8 @@ TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
         EXPECT_LE(static_cast<double>(lost), (1.0 - q.pure_point_fraction) * s.size() + 1.0);
       }
       sum_pure += q.pure_point_fraction;
+      pooled_pure += q.pure_point_fraction * static_cast<double>(q.points);
+      pooled_points += static_cast<double>(q.points);
       ++scenes;
       if (custom) continue;
       // Regression floors, per scene 0.01 below the measured pure-point share (session 5: office
@@ -133,7 +138,8 @@ TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
       EXPECT_GE(seg.num_segments, 40) << kind << " seed " << seed;
       EXPECT_LE(seg.num_segments, office ? 125 : 140) << kind << " seed " << seed;
     }
-  std::cout << "mean pure-point share " << sum_pure / scenes << "\n";
+  std::cout << "mean pure-point share " << sum_pure / scenes << ", pooled over the scenes' points "
+            << pooled_pure / pooled_points << "\n";
   if (!custom) {
     EXPECT_GE(sum_pure / scenes, 0.943);  // measured 0.948 (session 5: 0.9480)
   }
