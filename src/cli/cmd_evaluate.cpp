@@ -136,6 +136,10 @@ void add_common(CLI::App* cmd, CommonOptions& o) {
                   "with --stack-edge-gbt: associative (after the leading associative edge\n"
                   "columns, counted among them; default) or non_associative (after all edge\n"
                   "columns)");
+  cmd->add_option("--edge-gbt-depth-grid", p.edge_boosted.depth_grid,
+                  "with --stack-edge-gbt: the edge trees' depths (default 2 4)");
+  cmd->add_option("--edge-gbt-rounds-grid", p.edge_boosted.rounds_grid,
+                  "with --stack-edge-gbt: the edge trees' rounds (default 25 50 100 200)");
   cmd->add_option("--gbt-depth-grid", p.boosted.depth_grid,
                   "boosted trees: depths tried by the inner cross-validation (default 2 4)");
   cmd->add_option(

@@ -27,7 +27,7 @@ const Eigen::MatrixXd& raw_nodes_of(const SegmentDataset& dataset, const Segment
 }
 
 BoostedTreesParams edge_tree_params(const ExperimentParams& params, int max_depth, int rounds) {
-  BoostedTreesParams p = params.boosted.trees;
+  BoostedTreesParams p = params.edge_boosted.trees;
   p.max_depth = max_depth;
   p.rounds = rounds;
   return p;
@@ -140,9 +140,10 @@ EdgeStackedScores stacked_edge_scores(const SegmentDataset& dataset, const std::
   check_edge_stacking(dataset, train);
   const std::vector<EdgeRows> rows = rows_of(dataset, train);
   const int n = static_cast<int>(rows.size());
-  const int k = std::min(params.boosted.inner_folds, n);
-  std::vector<int> depths = fixed ? std::vector<int>{fixed->depth} : params.boosted.depth_grid;
-  std::vector<int> rounds = fixed ? std::vector<int>{fixed->rounds} : params.boosted.rounds_grid;
+  const int k = std::min(params.edge_boosted.inner_folds, n);
+  std::vector<int> depths = fixed ? std::vector<int>{fixed->depth} : params.edge_boosted.depth_grid;
+  std::vector<int> rounds =
+      fixed ? std::vector<int>{fixed->rounds} : params.edge_boosted.rounds_grid;
   std::sort(rounds.begin(), rounds.end());
   rounds.erase(std::unique(rounds.begin(), rounds.end()), rounds.end());
   const int D = static_cast<int>(depths.size()), R = static_cast<int>(rounds.size());

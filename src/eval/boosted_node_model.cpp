@@ -128,8 +128,27 @@ void check_boosted_options(const ExperimentParams& params) {
           "stack_edge_boosted scores the test edges by refitted trees: stack test scores must be "
           "refit, got '" +
           params.stack_test_scores + "'");
+    if (params.label_space != LabelSpace::classes)
+      throw InvalidArgument(
+          "stack_edge_boosted: the edge trees' target needs classes, not attributes");
+    const BoostedNodeParams& e = params.edge_boosted;
+    if (e.depth_grid.empty() || e.rounds_grid.empty())
+      throw InvalidArgument("edge trees: empty depth or rounds grid");
+    for (int d : e.depth_grid) {
+      BoostedTreesParams t = e.trees;
+      t.max_depth = d;
+      t.rounds = 1;
+      check_boosted_trees_params(t);
+    }
+    for (int t : e.rounds_grid)
+      if (t < 1)
+        throw InvalidArgument("edge trees: rounds must be positive, got " + std::to_string(t));
+    if (e.inner_folds < 2)
+      throw InvalidArgument("edge trees: inner folds must be at least 2, got " +
+                            std::to_string(e.inner_folds));
+    check_boosted_trees_params(e.trees);
   }
-  const bool used = params.node_model == "gbt" || stacking || params.stack_edge_boosted;
+  const bool used = params.node_model == "gbt" || stacking;
   if (!used) return;
   if (params.label_space != LabelSpace::classes)
     throw InvalidArgument("the boosted-tree node model labels classes, not attributes");

@@ -28,6 +28,9 @@ ExperimentParams edge_params(bool nodes_too) {
   p.stack_boosted = nodes_too;
   p.stack_edge_boosted = true;
   p.assoc_edge_columns = 4;
+  p.edge_boosted.depth_grid = {1, 2};
+  p.edge_boosted.rounds_grid = {5, 20};
+  p.edge_boosted.inner_folds = 3;
   return p;
 }
 
@@ -116,12 +119,12 @@ TEST(EdgeStacking, TrainingColumnsAreOutOfFoldAndTestColumnsTheRefitTrees) {
   // Training scenes: the inner trees fitted by hand on the other groups (at the grid's largest
   // rounds, staged at the chosen rounds).
   std::vector<std::vector<int>> held;
-  const auto sets = inner_sets(fold.train, p.boosted.inner_folds, &held);
+  const auto sets = inner_sets(fold.train, p.edge_boosted.inner_folds, &held);
   ASSERT_EQ(sets.size(), 3u);
   std::vector<Eigen::VectorXd> want(ds.scenes.size());
   for (std::size_t f = 0; f < sets.size(); ++f) {
     const BoostedTrees m =
-        fit_boosted_edge_model(ds, sets[f], p, st.choice.depth, p.boosted.rounds_grid.back());
+        fit_boosted_edge_model(ds, sets[f], p, st.choice.depth, p.edge_boosted.rounds_grid.back());
     for (int s : held[f])
       want[static_cast<std::size_t>(s)] = edge_log_odds(m, edge_rows(ds, s).x, st.choice.rounds);
   }
@@ -317,7 +320,16 @@ TEST(EdgeStacking, BadCombinationsAreRejected) {
   q.stack_edge_block = "non_associative";  // without the option
   EXPECT_THROW(check_boosted_options(q), InvalidArgument);
   q = edge_params(false);
-  q.boosted.depth_grid.clear();
+  q.edge_boosted.depth_grid.clear();
+  EXPECT_THROW(check_boosted_options(q), InvalidArgument);
+  q = edge_params(false);
+  q.edge_boosted.rounds_grid = {0};
+  EXPECT_THROW(check_boosted_options(q), InvalidArgument);
+  q = edge_params(false);
+  q.edge_boosted.inner_folds = 1;
+  EXPECT_THROW(check_boosted_options(q), InvalidArgument);
+  q = edge_params(false);
+  q.edge_boosted.trees.learning_rate = 0.0;
   EXPECT_THROW(check_boosted_options(q), InvalidArgument);
   // Edge stacking needs edge features and two training scenes.
   const SegmentDataset ds = testing::stacking_dataset();

@@ -135,6 +135,14 @@ struct ExperimentParams {
   /// object-associative edge columns (after the leading assoc_edge_columns). The trees' grid and
   /// base parameters are `boosted`'s. Nested like stack_boosted inside the C selection.
   bool stack_edge_boosted = false;
+  /// The edge trees of stack_edge_boosted: the node trees' base parameters and inner folds, a
+  /// grid of smaller round counts (chosen on training scenes only: docs/learning.md, "Stacked
+  /// edge scores").
+  BoostedNodeParams edge_boosted = [] {
+    BoostedNodeParams b;
+    b.rounds_grid = {25, 50, 100, 200};
+    return b;
+  }();
   /// With stack_edge_boosted: where the stacked edge columns go. "associative": right after the
   /// leading assoc_edge_columns, counted among them (parsimon: object-associative);
   /// "non_associative": after every edge column (parsimon: the non-associative group).
