@@ -91,7 +91,12 @@ EdgeRows edge_rows(const SegmentDataset& dataset, int s) {
                           scene.name);
   const auto C = scene.edge_features.cols();
   const int bins = dataset.bins_per_feature;
-  const bool counts = dataset.edge_binned && bins > 1 && C % bins == 0;
+  if (dataset.edge_binned && bins > 1 && C % bins != 0)
+    throw InvalidArgument("edge trees: " + std::to_string(C) +
+                              " binned edge columns are not a whole number of features of " +
+                              std::to_string(bins) + " bins",
+                          scene.name);
+  const bool counts = dataset.edge_binned && bins > 1;
   const Eigen::Index fe = counts ? C / bins : C, fn = nodes.cols();
   EdgeRows out;
   out.x.resize(E, fe + 2 * fn);
@@ -219,10 +224,9 @@ EdgeStackedScores stacked_edge_scores(const SegmentDataset& dataset, const std::
 }
 
 int assoc_edge_columns_of(const SegmentDataset& dataset, const ExperimentParams& params) {
-  if (params.assoc_edge_columns >= 0) return params.assoc_edge_columns;
   const int F =
       dataset.scenes.empty() ? 0 : static_cast<int>(dataset.scenes[0].edge_features.cols());
-  return std::min(F, dataset.num_assoc_edge_features * params.assoc_columns_per_feature);
+  return default_assoc_edge_columns(dataset, params, F);
 }
 
 ExperimentParams edge_stacked_params(const SegmentDataset& dataset,
@@ -271,6 +275,10 @@ SegmentDataset stack_edge_scores(const SegmentDataset& inputs, SegmentDataset in
       }
   }
   const double prior = std::log((pos + 1.0) / (total - pos + 1.0));
+  if (static_cast<int>(into.edge_feature_names.size()) > 0 &&
+      static_cast<int>(into.edge_feature_names.size()) < A)
+    throw InvalidArgument("stacked edge scores: " + std::to_string(into.edge_feature_names.size()) +
+                          " edge feature names for " + std::to_string(A) + " associative columns");
   std::vector<const Eigen::VectorXd*> score(inputs.scenes.size(), nullptr);
   for (std::size_t t = 0; t < fold.train.size(); ++t)
     score[static_cast<std::size_t>(fold.train[t])] = &st.train[t];

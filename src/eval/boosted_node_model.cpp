@@ -123,6 +123,16 @@ void check_boosted_options(const ExperimentParams& params) {
           "stack_edge_boosted needs a variant with edge terms (assoc, nonassoc "
           "or parsimon), got '" +
           params.variant + "'");
+    if (params.stack_edge_block == "non_associative" && params.variant != "parsimon")
+      throw InvalidArgument(
+          "stack edge block 'non_associative' needs variant parsimon (the only one with two edge "
+          "groups), got '" +
+          params.variant + "'");
+    if (params.features != "all")
+      throw InvalidArgument(
+          "stack_edge_boosted feeds all raw node features to the edge trees (features 'all'), "
+          "got '" +
+          params.features + "'");
     if (params.stack_test_scores != "refit")
       throw InvalidArgument(
           "stack_edge_boosted scores the test edges by refitted trees: stack test scores must be "

@@ -135,11 +135,7 @@ Model make_fold_model(const SegmentDataset& dataset, const std::vector<int>& tra
                                                : fit_binning(ptrs, params.node_bins);
   }
   fs.num_edge_columns = static_cast<int>(first.edge_features.cols());
-  fs.num_assoc_edge_columns =
-      params.assoc_edge_columns >= 0
-          ? params.assoc_edge_columns
-          : std::min(fs.num_edge_columns,
-                     dataset.num_assoc_edge_features * params.assoc_columns_per_feature);
+  fs.num_assoc_edge_columns = default_assoc_edge_columns(dataset, params, fs.num_edge_columns);
   if (fs.num_assoc_edge_columns > fs.num_edge_columns)
     throw InvalidArgument("assoc_edge_columns " + std::to_string(fs.num_assoc_edge_columns) +
                           " exceeds the " + std::to_string(fs.num_edge_columns) +
@@ -271,6 +267,12 @@ Eigen::MatrixXd predict_multilabel(const Model& model, const SegmentScene& scene
   Eigen::MatrixXd y = solve_qpbo(energy).y;
   // A half-integral indicator is undecided by the relaxation; count it as not predicted.
   return (y.array() >= 0.75).cast<double>().matrix();
+}
+
+int default_assoc_edge_columns(const SegmentDataset& dataset, const ExperimentParams& params,
+                               int edge_columns) {
+  if (params.assoc_edge_columns >= 0) return params.assoc_edge_columns;
+  return std::min(edge_columns, dataset.num_assoc_edge_features * params.assoc_columns_per_feature);
 }
 
 namespace {

@@ -222,6 +222,15 @@ TEST(EdgeStacking, TestScenesTouchNoTrainingColumnOrSelection) {
       EXPECT_EQ(edges_of(x, split.test[t]), edges_of(y, split.test[t]));
     for (int s : split.train) EXPECT_EQ(edges_of(x, s), edges_of(z, s));
     for (int s : split.test) EXPECT_EQ(edges_of(x, s), edges_of(z, s));
+    // The outer test scenes are in neither part of the split: every edge of theirs gets the same
+    // (prior) inserted columns, right after the 4 associative ones.
+    const int bins = ds.bins_per_feature;
+    for (int s : fold.test) {
+      const Eigen::MatrixXd& ef = x.scenes[static_cast<std::size_t>(s)].edge_features;
+      ASSERT_GT(ef.rows(), 1);
+      for (Eigen::Index e = 1; e < ef.rows(); ++e)
+        EXPECT_EQ(ef.row(e).segment(4, bins), ef.row(0).segment(4, bins)) << s << " " << e;
+    }
     // The split's test columns are the trees refitted on the split's training scenes.
     const EdgeStackedScores st = stacked_edge_scores(ds, split.train, split.test, p, &choice);
     const BoostedTrees full =
@@ -320,6 +329,18 @@ TEST(EdgeStacking, BadCombinationsAreRejected) {
   q.stack_edge_block = "non_associative";  // without the option
   EXPECT_THROW(check_boosted_options(q), InvalidArgument);
   q = edge_params(false);
+  q.features = "image";  // the edge trees see every raw node feature
+  EXPECT_THROW(check_boosted_options(q), InvalidArgument);
+  for (const char* v : {"assoc", "nonassoc"}) {  // one edge group: the block would change nothing
+    q = edge_params(false);
+    q.variant = v;
+    q.stack_edge_block = "non_associative";
+    EXPECT_THROW(check_boosted_options(q), InvalidArgument) << v;
+  }
+  q = edge_params(false);
+  q.stack_edge_block = "non_associative";
+  EXPECT_NO_THROW(check_boosted_options(q));
+  q = edge_params(false);
   q.edge_boosted.depth_grid.clear();
   EXPECT_THROW(check_boosted_options(q), InvalidArgument);
   q = edge_params(false);
@@ -337,6 +358,12 @@ TEST(EdgeStacking, BadCombinationsAreRejected) {
   SegmentDataset no_edges = ds;
   for (auto& sc : no_edges.scenes) sc.edge_features.resize(sc.num_edges(), 0);
   EXPECT_THROW(stacked_edge_scores(no_edges, {0, 1, 2}, {3}, edge_params(false)), InvalidArgument);
+  // Binned edge columns that are not a whole number of features: an error, not raw inputs.
+  SegmentDataset odd = ds;
+  odd.edge_binned = true;
+  odd.bins_per_feature = 3;
+  ASSERT_NE(odd.scenes[0].edge_features.cols() % 3, 0);
+  EXPECT_THROW(edge_rows(odd, 0), InvalidArgument);
   // The CLI rejects them before reading any data.
   int status = 0;
   const std::string home = "../shared/data/cornell/home --folds 4";

@@ -36,8 +36,6 @@ struct EdgeSelection {
   };
   std::vector<Candidate> candidates;  ///< depth-major, rounds ascending
   double prior_log_loss = 0.0;        ///< of the training edges' base rate (for reference)
-  /// Per training scene (in `train` order), every edge's out-of-fold log-odds.
-  std::vector<Eigen::VectorXd> out_of_fold;
 };
 
 /// The depth and rounds of the stacked edge trees.
@@ -53,8 +51,8 @@ BoostedTrees fit_boosted_edge_model(const SegmentDataset& dataset, const std::ve
 Eigen::VectorXd edge_log_odds(const BoostedTrees& model, const Eigen::MatrixXd& x, int rounds = -1);
 
 /// The stacked edge scores of one split of the scenes: per scene of `train`, its edges'
-/// out-of-fold log-odds (params.boosted.inner_folds contiguous groups of `train`; depth and
-/// rounds from params.boosted's grids by the lowest pooled out-of-fold log loss, ties to the
+/// out-of-fold log-odds (params.edge_boosted.inner_folds contiguous groups of `train`; depth and
+/// rounds from params.edge_boosted's grids by the lowest pooled out-of-fold log loss, ties to the
 /// first, or `fixed`), per scene of `test` the log-odds of the trees fitted on all of `train`.
 /// Nothing of `test` enters any fit.
 struct EdgeStackedScores {
@@ -67,7 +65,7 @@ EdgeStackedScores stacked_edge_scores(const SegmentDataset& dataset, const std::
                                       const EdgeStackChoice* fixed = nullptr);
 
 /// The leading (object-)associative edge columns the MRF gets from `params` on this dataset
-/// (params.assoc_edge_columns, or the dataset's A times assoc_columns_per_feature).
+/// (default_assoc_edge_columns over the first scene's edge columns).
 int assoc_edge_columns_of(const SegmentDataset& dataset, const ExperimentParams& params);
 
 /// `params` for the MRF trained on a dataset from stack_edge_scores: assoc_edge_columns made

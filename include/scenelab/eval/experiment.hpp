@@ -132,8 +132,9 @@ struct ExperimentParams {
   /// Stacked pairwise scores (eval/boosted_edge_model.hpp; an MRF variant with edges, refit test
   /// scores): boosted trees on the training scenes' edges predict whether the ends are parts of
   /// one object; their out-of-fold log-odds, binned per fold, become bins_per_feature more
-  /// object-associative edge columns (after the leading assoc_edge_columns). The trees' grid and
-  /// base parameters are `boosted`'s. Nested like stack_boosted inside the C selection.
+  /// object-associative edge columns (after the leading assoc_edge_columns). The trees' grid,
+  /// base parameters and inner folds are `edge_boosted`'s (not `boosted`'s). Nested like
+  /// stack_boosted inside the C selection.
   bool stack_edge_boosted = false;
   /// The edge trees of stack_edge_boosted: the node trees' base parameters and inner folds, a
   /// grid of smaller round counts (chosen on training scenes only: docs/learning.md, "Stacked
@@ -192,6 +193,12 @@ struct ExperimentReport {
 
 /// A copy of the scene without nodes whose label is -1 (and the edges touching them).
 SegmentScene drop_unlabelled(const SegmentScene& scene);
+
+/// The number of leading (object-)associative edge columns of a dataset with `edge_columns`
+/// edge columns: params.assoc_edge_columns when >= 0, else the dataset's A times
+/// params.assoc_columns_per_feature, at most edge_columns. The one place this rule is written.
+int default_assoc_edge_columns(const SegmentDataset& dataset, const ExperimentParams& params,
+                               int edge_columns);
 
 /// The published folds when there are `k` of them, else k contiguous groups in scene order.
 std::vector<Fold> make_folds(const SegmentDataset& dataset, int k);
