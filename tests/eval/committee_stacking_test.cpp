@@ -25,20 +25,6 @@ ExperimentParams committee_params(bool context) {
   return p;
 }
 
-// The contiguous inner groups of `train` the boosted trees use (BoostedNodeParams::inner_folds).
-std::vector<std::vector<int>> inner_training_sets(const std::vector<int>& train, int folds,
-                                                  std::vector<std::vector<int>>* held) {
-  const int n = static_cast<int>(train.size()), k = std::min(folds, n);
-  std::vector<std::vector<int>> out(static_cast<std::size_t>(k));
-  held->assign(static_cast<std::size_t>(k), {});
-  for (int f = 0; f < k; ++f)
-    for (int s = 0; s < n; ++s)
-      (s >= f * n / k && s < (f + 1) * n / k ? (*held)[static_cast<std::size_t>(f)]
-                                             : out[static_cast<std::size_t>(f)])
-          .push_back(train[static_cast<std::size_t>(s)]);
-  return out;
-}
-
 // log of the mean of the members' probabilities, from predict_proba (another arithmetic path
 // than the library's log-mean-exp of log-probabilities).
 Eigen::MatrixXd mean_proba_log(const std::vector<BoostedTrees>& members, const Eigen::MatrixXd& x,
@@ -46,18 +32,6 @@ Eigen::MatrixXd mean_proba_log(const std::vector<BoostedTrees>& members, const E
   Eigen::MatrixXd sum = Eigen::MatrixXd::Zero(x.rows(), members.at(0).num_classes());
   for (const BoostedTrees& m : members) sum += m.predict_proba(x, rounds);
   return (sum / static_cast<double>(members.size())).array().log().matrix();
-}
-
-void perturb(SegmentDataset& ds, const std::vector<int>& scenes, bool features) {
-  for (int s : scenes) {
-    auto& sc = ds.scenes[static_cast<std::size_t>(s)];
-    if (features) {
-      sc.raw_node_features.array() += 100.0;
-      sc.node_features.setOnes();
-      sc.edge_features.setZero();
-    }
-    for (int& l : sc.labels) l = (l + 1) % 3;
-  }
 }
 
 const Eigen::MatrixXd& columns(const SegmentDataset& ds, int s) {
@@ -73,7 +47,7 @@ TEST(CommitteeStacking, LevelOneTestColumnsAreTheMeanOfTheInnerModelsProbabiliti
   ASSERT_GT(r.boosted_depth, 0);
   // The inner models of the selection: fitted at the grid's largest rounds, scored staged.
   std::vector<std::vector<int>> held;
-  const auto sets = inner_training_sets(fold.train, p.boosted.inner_folds, &held);
+  const auto sets = testing::inner_training_sets(fold.train, p.boosted.inner_folds, &held);
   ASSERT_EQ(sets.size(), 3u);
   std::vector<BoostedTrees> members;
   for (const auto& t : sets)
@@ -114,7 +88,7 @@ TEST(CommitteeStacking, ContextTestColumnsAreTheLevelTwoCommitteeOnLevelOneCommi
   const StackChoice choice{2, 20, 1, 5};
   const SegmentDataset st = stack_boosted_scores(ds, fold, p, nullptr, &choice);
   std::vector<std::vector<int>> held;
-  const auto sets = inner_training_sets(fold.train, p.boosted.inner_folds, &held);
+  const auto sets = testing::inner_training_sets(fold.train, p.boosted.inner_folds, &held);
   // Level 1 by hand: members, out-of-fold scores of the training scenes, committee on the test.
   std::vector<BoostedTrees> level1;
   for (const auto& t : sets)
@@ -171,7 +145,7 @@ TEST(CommitteeStacking, TestScenesTouchNoTrainingColumnOrCommitteeMember) {
     // One test scene's features, edges and labels changed: the training columns, the selection
     // and the other test scene's committee columns (so every member) stay.
     SegmentDataset changed = ds;
-    perturb(changed, {fold.test[0]}, true);
+    testing::perturb_scenes(changed, {fold.test[0]}, true);
     FoldReport ra, rb;
     const SegmentDataset a = stack_boosted_scores(ds, fold, p, &ra);
     const SegmentDataset b = stack_boosted_scores(changed, fold, p, &rb);
@@ -183,7 +157,7 @@ TEST(CommitteeStacking, TestScenesTouchNoTrainingColumnOrCommitteeMember) {
     EXPECT_EQ(ra.context_scores, rb.context_scores);
     // Labels of every test scene changed: nothing at all moves.
     SegmentDataset relabelled = ds;
-    perturb(relabelled, fold.test, false);
+    testing::perturb_scenes(relabelled, fold.test, false);
     const SegmentDataset c = stack_boosted_scores(relabelled, fold, p);
     for (std::size_t s = 0; s < ds.scenes.size(); ++s)
       EXPECT_EQ(columns(a, static_cast<int>(s)), columns(c, static_cast<int>(s)));
@@ -193,10 +167,10 @@ TEST(CommitteeStacking, TestScenesTouchNoTrainingColumnOrCommitteeMember) {
     for (const Fold& split : inner_splits(fold.train, p.inner_folds, 1)) {
       ASSERT_GE(split.test.size(), 2u);
       SegmentDataset inner = ds;
-      perturb(inner, {split.test[0]}, true);
-      perturb(inner, fold.test, true);  // the outer test scenes too
+      testing::perturb_scenes(inner, {split.test[0]}, true);
+      testing::perturb_scenes(inner, fold.test, true);  // the outer test scenes too
       SegmentDataset outer_only = ds;
-      perturb(outer_only, fold.test, true);
+      testing::perturb_scenes(outer_only, fold.test, true);
       const SegmentDataset x = stack_boosted_scores(ds, split, p, nullptr, &choice);
       const SegmentDataset y = stack_boosted_scores(inner, split, p, nullptr, &choice);
       const SegmentDataset z = stack_boosted_scores(outer_only, split, p, nullptr, &choice);
@@ -235,7 +209,7 @@ TEST(CommitteeStacking, ExperimentsRunWithCommitteeScores) {
   const SegmentDataset ds = testing::stacking_dataset();
   const ExperimentParams p = testing::small_parsimon(committee_params(false));
   SegmentDataset changed = ds;
-  perturb(changed, make_folds(ds, 4)[0].test, true);
+  testing::perturb_scenes(changed, make_folds(ds, 4)[0].test, true);
   const ExperimentReport a = run_experiment(ds, p), b = run_experiment(changed, p);
   ASSERT_EQ(a.folds.size(), 1u);
   EXPECT_EQ(a.folds[0].c_scores.size(), 2u);

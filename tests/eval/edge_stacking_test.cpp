@@ -34,34 +34,8 @@ ExperimentParams edge_params(bool nodes_too) {
   return p;
 }
 
-void perturb(SegmentDataset& ds, const std::vector<int>& scenes, bool features) {
-  for (int s : scenes) {
-    auto& sc = ds.scenes[static_cast<std::size_t>(s)];
-    if (features) {
-      sc.raw_node_features.array() += 100.0;
-      sc.node_features.setOnes();
-      sc.edge_features.setZero();
-    }
-    for (int& l : sc.labels) l = (l + 1) % 3;
-  }
-}
-
 const Eigen::MatrixXd& edges_of(const SegmentDataset& ds, int s) {
   return ds.scenes[static_cast<std::size_t>(s)].edge_features;
-}
-
-// The contiguous inner groups of `train` (BoostedNodeParams::inner_folds), as scene indices.
-std::vector<std::vector<int>> inner_sets(const std::vector<int>& train, int folds,
-                                         std::vector<std::vector<int>>* held) {
-  const int n = static_cast<int>(train.size()), k = std::min(folds, n);
-  std::vector<std::vector<int>> out(static_cast<std::size_t>(k));
-  held->assign(static_cast<std::size_t>(k), {});
-  for (int f = 0; f < k; ++f)
-    for (int s = 0; s < n; ++s)
-      (s >= f * n / k && s < (f + 1) * n / k ? (*held)[static_cast<std::size_t>(f)]
-                                             : out[static_cast<std::size_t>(f)])
-          .push_back(train[static_cast<std::size_t>(s)]);
-  return out;
 }
 
 TEST(EdgeStacking, EdgeRowsHoldIndicatorCountsBothEndsAndSameObjectTargets) {
@@ -119,7 +93,7 @@ TEST(EdgeStacking, TrainingColumnsAreOutOfFoldAndTestColumnsTheRefitTrees) {
   // Training scenes: the inner trees fitted by hand on the other groups (at the grid's largest
   // rounds, staged at the chosen rounds).
   std::vector<std::vector<int>> held;
-  const auto sets = inner_sets(fold.train, p.edge_boosted.inner_folds, &held);
+  const auto sets = testing::inner_training_sets(fold.train, p.edge_boosted.inner_folds, &held);
   ASSERT_EQ(sets.size(), 3u);
   std::vector<Eigen::VectorXd> want(ds.scenes.size());
   for (std::size_t f = 0; f < sets.size(); ++f) {
@@ -174,7 +148,7 @@ TEST(EdgeStacking, TestScenesTouchNoTrainingColumnOrSelection) {
   const Fold fold = make_folds(ds, 4)[0];
   ASSERT_EQ(fold.test.size(), 2u);
   SegmentDataset changed = ds;
-  perturb(changed, {fold.test[0]}, true);
+  testing::perturb_scenes(changed, {fold.test[0]}, true);
   FoldReport ra, rb;
   const SegmentDataset a = stack_edge_scores(ds, ds, fold, p, &ra);
   const SegmentDataset b = stack_edge_scores(changed, changed, fold, p, &rb);
@@ -189,14 +163,14 @@ TEST(EdgeStacking, TestScenesTouchNoTrainingColumnOrSelection) {
   EXPECT_EQ(sa.test[1], sb.test[1]);
   // Relabelling every test scene changes nothing at all.
   SegmentDataset relabelled = ds;
-  perturb(relabelled, fold.test, false);
+  testing::perturb_scenes(relabelled, fold.test, false);
   const SegmentDataset c = stack_edge_scores(relabelled, relabelled, fold, p);
   for (std::size_t s = 0; s < ds.scenes.size(); ++s)
     EXPECT_EQ(edges_of(a, static_cast<int>(s)), edges_of(c, static_cast<int>(s)));
   // Relabelling one training scene changes other training scenes' columns (they are scored by
   // trees that saw it), never its own out-of-fold scores.
   SegmentDataset train_changed = ds;
-  perturb(train_changed, {fold.train[0]}, false);
+  testing::perturb_scenes(train_changed, {fold.train[0]}, false);
   const EdgeStackChoice choice{ra.edge_depth, ra.edge_rounds};
   const EdgeStackedScores sf = stacked_edge_scores(ds, fold.train, fold.test, p, &choice);
   const EdgeStackedScores sc =
@@ -210,10 +184,10 @@ TEST(EdgeStacking, TestScenesTouchNoTrainingColumnOrSelection) {
   for (const Fold& split : inner_splits(fold.train, p.inner_folds, 1)) {
     ASSERT_GE(split.test.size(), 2u);
     SegmentDataset inner = ds;
-    perturb(inner, {split.test[0]}, true);
-    perturb(inner, fold.test, true);
+    testing::perturb_scenes(inner, {split.test[0]}, true);
+    testing::perturb_scenes(inner, fold.test, true);
     SegmentDataset outer_only = ds;
-    perturb(outer_only, fold.test, true);
+    testing::perturb_scenes(outer_only, fold.test, true);
     const SegmentDataset x = stack_edge_scores(ds, ds, split, p, nullptr, &choice);
     const SegmentDataset y = stack_edge_scores(inner, inner, split, p, nullptr, &choice);
     const SegmentDataset z = stack_edge_scores(outer_only, outer_only, split, p, nullptr, &choice);
@@ -245,7 +219,7 @@ TEST(EdgeStacking, ExperimentCSelectionIsNestedAndOuterTestScenesNeverEnter) {
   for (const bool nodes_too : {false, true}) {
     const ExperimentParams p = testing::small_parsimon(edge_params(nodes_too));
     SegmentDataset changed = ds;
-    perturb(changed, make_folds(ds, 4)[0].test, true);
+    testing::perturb_scenes(changed, make_folds(ds, 4)[0].test, true);
     const ExperimentReport a = run_experiment(ds, p), b = run_experiment(changed, p);
     ASSERT_EQ(a.folds.size(), 1u);
     EXPECT_EQ(a.folds[0].c_scores.size(), 2u);

@@ -16,16 +16,6 @@
 namespace scenelab {
 namespace {
 
-void perturb(SegmentDataset& ds, const std::vector<int>& scenes) {
-  for (int s : scenes) {
-    auto& sc = ds.scenes[static_cast<std::size_t>(s)];
-    sc.raw_node_features.array() += 100.0;
-    sc.node_features.setOnes();
-    sc.edge_features.setZero();
-    for (int& l : sc.labels) l = (l + 1) % 3;
-  }
-}
-
 TEST(NestedStacking, InnerTestScenesDoNotTouchInnerTrainingColumns) {
   const SegmentDataset ds = testing::stacking_dataset();
   for (const bool context : {false, true}) {
@@ -36,7 +26,7 @@ TEST(NestedStacking, InnerTestScenesDoNotTouchInnerTrainingColumns) {
     const StackChoice choice{2, 20, context ? 1 : 0, context ? 5 : 0};
     for (const Fold& split : splits) {
       SegmentDataset changed = ds;
-      perturb(changed, split.test);
+      testing::perturb_scenes(changed, split.test);
       const SegmentDataset a = stack_boosted_scores(ds, split, p, nullptr, &choice);
       const SegmentDataset b = stack_boosted_scores(changed, split, p, nullptr, &choice);
       const auto raw = ds.scenes[0].raw_node_features.cols();
@@ -83,7 +73,7 @@ TEST(NestedStacking, OuterTestScenesDoNotTouchTheStackedCSelection) {
     p.stack_boosted = !context;  // stack_context alone implies it
     p.stack_context = context;
     SegmentDataset changed = ds;
-    perturb(changed, make_folds(ds, 4)[0].test);
+    testing::perturb_scenes(changed, make_folds(ds, 4)[0].test);
     const ExperimentReport a = run_experiment(ds, p), b = run_experiment(changed, p);
     ASSERT_EQ(a.folds.size(), 1u);
     EXPECT_EQ(a.folds[0].c_scores, b.folds[0].c_scores) << "context " << context;
@@ -176,7 +166,7 @@ TEST(StackedContext, LevelTwoScoresAreOutOfFoldAndTestScenesNeverEnter) {
   p.context_vertical_feature = 1;  // synthetic feature 1: label_i - label_j, exercises the split
   const Fold fold = make_folds(ds, 4)[2];
   SegmentDataset changed = ds;
-  perturb(changed, fold.test);
+  testing::perturb_scenes(changed, fold.test);
   FoldReport ra, rb;
   const SegmentDataset a = stack_boosted_scores(ds, fold, p, &ra);
   const SegmentDataset b = stack_boosted_scores(changed, fold, p, &rb);
