@@ -469,6 +469,9 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params, cons
   constexpr double kMaxFragmentShare = 0.05;
   constexpr double kMaxGapPerTau = 0.7;
   constexpr double kMaxTouchingShare = 0.35;
+  // The tilt partition's band is narrow: at least kMinBandTouchingShare of its voxels touch the
+  // rest of the region (a band about 3 voxels wide or less).
+  constexpr double kMinBandTouchingShare = 0.33;
   constexpr double kTile = 0.15, kMinTileVoxels = 8.0;
   const double cos_parallel = std::cos(kParallelDeg * M_PI / 180);
   const std::int64_t min_side_points = params.voxel_min_segment_size;
@@ -502,6 +505,7 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params, cons
     std::vector<std::int32_t> local;
     std::vector<Eigen::Vector3d> xs, xn;
     std::vector<double> smooth;
+    std::vector<Eigen::Vector3d> ns, nn;
     std::vector<std::uint32_t> order, stack;
     std::vector<std::int32_t> hop;
     std::vector<std::uint64_t> tile;
@@ -516,7 +520,9 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params, cons
   };
   // use_cut: the step-following partition (voxel_split_cut_smoothness) instead of the two-means
   // one; it is tried only on regions whose two-means partition the guards refuse (test_region).
-  auto analyse = [&](const std::vector<std::uint32_t>& region, Scratch& sc, bool use_cut) {
+  // tilt: the normal-tilt partition (voxel_split_tilt_deg), tried last.
+  auto analyse = [&](const std::vector<std::uint32_t>& region, Scratch& sc, bool use_cut,
+                     bool tilt) {
     Decision out;
     auto& local = sc.local;
     auto& xs = sc.xs;
@@ -567,6 +573,39 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params, cons
     f.mean /= static_cast<double>(n);
     smooth.resize(n);
     for (std::size_t i = 0; i < n; ++i) smooth[i] = f.normal.dot(xs[i] - f.mean);
+    if (tilt) {
+      // The voxel normals smoothed like the centroids (two passes over the region's
+      // 26-neighbourhood), their components in the region's tangent plane, and each voxel's tilt
+      // along the principal direction of these components.
+      auto& ns = sc.ns;
+      auto& nn = sc.nn;
+      ns.resize(n);
+      for (std::size_t i = 0; i < n; ++i) ns[i] = vx.normal[region[i]].cast<double>();
+      for (int pass = 0; pass < 2; ++pass) {
+        nn.resize(n);
+        for (std::size_t i = 0; i < n; ++i) {
+          const std::uint32_t v = region[i];
+          Eigen::Vector3d sum = ns[i];
+          for (std::uint32_t k = vx.nb_begin[v]; k < vx.nb_begin[v + 1]; ++k) {
+            const std::int32_t j = local[vx.nb[k]];
+            if (j >= 0) sum += ns[static_cast<std::size_t>(j)];
+          }
+          nn[i] = sum;
+        }
+        ns.swap(nn);
+      }
+      Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+      for (std::size_t i = 0; i < n; ++i) {
+        const double len = ns[i].norm();
+        ns[i] = len > 0.0 ? Eigen::Vector3d(ns[i] / len) : f.normal;
+        ns[i] -= f.normal.dot(ns[i]) * f.normal;
+        cov += ns[i] * ns[i].transpose();
+      }
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
+      solver.computeDirect(cov);
+      const Eigen::Vector3d e = solver.eigenvectors().col(2);
+      for (std::size_t i = 0; i < n; ++i) smooth[i] = e.dot(ns[i]);
+    }
     // 1-D two-means (Otsu) on the smoothed offsets: the cut maximising nA nB (meanA - meanB)^2.
     order.resize(n);
     std::iota(order.begin(), order.end(), 0u);
@@ -594,7 +633,7 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params, cons
     // two-means cut: the normal is the smallest eigenvector of the pooled within-side scatter,
     // each voxel goes to the nearer plane; at most kPlaneRounds rounds (a tilt of the region, from
     // the sensor's distortion, would otherwise move the cut away from the step).
-    for (int round = 0; split && round < kPlaneRounds; ++round) {
+    for (int round = 0; split && !tilt && round < kPlaneRounds; ++round) {
       Eigen::Vector3d mean[2] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
       double m[2] = {0.0, 0.0};
       for (std::size_t i = 0; i < n; ++i) {
@@ -717,7 +756,7 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params, cons
         if (hop[u] >= kBandMin)
           tiles[tile[u]][side[u]].add((vx.centroid[region[u]] - origin).cast<double>(),
                                       vx.normal[region[u]].cast<double>());
-        if (hop[u] == kBandMax) continue;
+        if (tilt || hop[u] == kBandMax) continue;  // the tilt partition needs only the border
         const std::uint32_t v = region[u];
         for (std::uint32_t k = vx.nb_begin[v]; k < vx.nb_begin[v + 1]; ++k) {
           const std::int32_t j = local[vx.nb[k]];
@@ -784,9 +823,28 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params, cons
       for (std::uint32_t v : region) dsum += vx.depth[v];
       const double dm = dsum / static_cast<double>(n);
       const double max_gap = kMaxGapPerTau * tau(static_cast<float>(dm));
-      split = gap <= max_gap && share <= kMaxTouchingShare && whole_cos >= cos_parallel &&
-              pairs >= kMinBorderPairs && bandm >= static_cast<double>(kMinSideVoxels) &&
-              gap >= min_gap;
+      if (tilt) {
+        // A band of normals blurred by a crease next to the region: the two sides' mean voxel
+        // normals at least voxel_split_tilt_deg apart, while the smaller side's centroids lie on
+        // the larger side's plane (within tau(d) on average: a bent or curved surface's sides do
+        // not).
+        const int big = 1 - small_side;
+        const double cos_tilt = sides[0].nsum.normalized().dot(sides[1].nsum.normalized());
+        double off = 0.0;
+        for (std::size_t i = 0; i < n; ++i)
+          if (side[i] == small_side) off += ws[big].normal.dot(xs[i] - ws[big].mean);
+        off /= sides[small_side].m;
+        int border = 0;
+        for (std::size_t i = 0; i < n; ++i)
+          if (hop[i] == 0 && side[i] == 0) ++border;
+        split = cos_tilt <= std::cos(params.voxel_split_tilt_deg * M_PI / 180) &&
+                std::abs(off) <= tau(static_cast<float>(dm)) && border >= kMinBorderPairs &&
+                share >= kMinBandTouchingShare;
+      } else {
+        split = gap <= max_gap && share <= kMaxTouchingShare && whole_cos >= cos_parallel &&
+                pairs >= kMinBorderPairs && bandm >= static_cast<double>(kMinSideVoxels) &&
+                gap >= min_gap;
+      }
     } else {
       split = false;
     }
@@ -796,8 +854,9 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params, cons
     return out;
   };
   const auto test_region = [&](const std::vector<std::uint32_t>& region, Scratch& sc) {
-    Decision d = analyse(region, sc, false);
-    if (!d.split && params.voxel_split_cut_smoothness > 0.0) d = analyse(region, sc, true);
+    Decision d = analyse(region, sc, false, false);
+    if (!d.split && params.voxel_split_cut_smoothness > 0.0) d = analyse(region, sc, true, false);
+    if (!d.split && params.voxel_split_tilt_deg > 0.0) d = analyse(region, sc, false, true);
     return d;
   };
   // The regions grown are tested in parallel (the test reads only the voxels and the region), in

@@ -1,4 +1,5 @@
-// Tests of the split of grown regions (SegmentationParams::voxel_split_step, session 6): a floor
+// Tests of the split of grown regions (SegmentationParams::voxel_split_step, session 6; the cut,
+// s6-cut; the tilt band, voxel_split_tilt_deg, session 7): a floor
 // whose two halves are parallel planes 8 mm apart, joined by a gentle ramp that the growth
 // crosses, is one segment without the split and two with it (and the merge passes do not join
 // them again); a flat noisy floor and a gently curved surface stay one segment; the output is
@@ -245,6 +246,113 @@ TEST(VoxelRegionSplitCut, BadParameter) {
   prm.voxel_split_cut_smoothness = 101.0;
   EXPECT_THROW(segment_scene(s, prm), InvalidArgument);
   prm.voxel_split_cut_smoothness = std::nan("");
+  EXPECT_THROW(segment_scene(s, prm), InvalidArgument);
+}
+
+// The tilt band (SegmentationParams::voxel_split_tilt_deg, s7-seg): a table-like slab seen from
+// the front and above, a 1.2 m x 0.6 m horizontal top at 0.75 m and, below its front edge, a
+// 1.2 m x 0.4 m vertical front. The front's top 4 cm stand for the top's edge, flush with the
+// front (another part of the object, the same colour): next to the crease the voxel normals tilt
+// towards the top, so that band is split from the rest of the front.
+
+/// The slab: top (z = 0.75, y in [0, 0.6]) and front (y = 0, z in [0.35, 0.75]), points every
+/// 5 mm, noise of +-1 mm along each face's normal, seen from (0.6, -1.6, 1.8).
+Scene slab() {
+  Scene s;
+  s.sensor_origin = Eigen::Vector3d(0.6, -1.6, 1.8);
+  std::uint64_t k = 0;
+  for (int i = 0; i < 240; ++i) {
+    const float x = 0.0025f + 0.005f * static_cast<float>(i);
+    for (int j = 0; j < 120; ++j, ++k)
+      s.xyz.emplace_back(x, 0.0025f + 0.005f * static_cast<float>(j), 0.75f + noise(k, 0.001f));
+    for (int j = 0; j < 80; ++j, ++k)
+      s.xyz.emplace_back(x, noise(k, 0.001f), 0.7475f - 0.005f * static_cast<float>(j));
+  }
+  s.rgb.assign(s.size(), Rgb{140, 110, 80});
+  return s;
+}
+
+/// The share of the front's points with z in [z0, z1) that lie in the segment holding most of the
+/// front's middle (z in [0.45, 0.65)).
+double share_with_front_middle(const Scene& s, const Segmentation& seg, float z0, float z1) {
+  std::vector<int> count(static_cast<std::size_t>(seg.num_segments), 0);
+  for (std::size_t p = 0; p < s.size(); ++p)
+    if (s.xyz[p].y() < 0.002f && s.xyz[p].z() >= 0.45f && s.xyz[p].z() < 0.65f)
+      ++count[static_cast<std::size_t>(seg.segment[p])];
+  const auto middle = std::max_element(count.begin(), count.end()) - count.begin();
+  int in = 0, total = 0;
+  for (std::size_t p = 0; p < s.size(); ++p)
+    if (s.xyz[p].y() < 0.002f && s.xyz[p].z() >= z0 && s.xyz[p].z() < z1) {
+      ++total;
+      in += seg.segment[p] == middle ? 1 : 0;
+    }
+  return total > 0 ? static_cast<double>(in) / total : 0.0;
+}
+
+TEST(VoxelRegionSplitTilt, BandOfTiltedNormalsUnderACreaseIsSplit) {
+  const Scene s = slab();
+  SegmentationParams prm = SegmentationParams::fused_scene();
+  EXPECT_EQ(prm.voxel_split_tilt_deg, 8.0);  // on by default (session 7)
+  const Segmentation on = segment_scene(s, prm);
+  check_coverage(s, on);
+  prm.voxel_split_tilt_deg = 0.0;
+  const Segmentation off = segment_scene(s, prm);
+  check_coverage(s, off);
+  // Without the tilt band the front's top edge lies in the front's segment; with it, not.
+  EXPECT_GT(share_with_front_middle(s, off, 0.71f, 0.735f), 0.9);
+  EXPECT_LT(share_with_front_middle(s, on, 0.71f, 0.735f), 0.1);
+  // The front's lower part stays with its middle.
+  EXPECT_GT(share_with_front_middle(s, on, 0.36f, 0.6f), 0.98);
+  // One band (the top's own band along the crease may be split too).
+  EXPECT_GE(on.num_segments, off.num_segments + 1);
+  EXPECT_LE(on.num_segments, off.num_segments + 2);
+  // A band angle above the band's tilt leaves the front whole.
+  prm.voxel_split_tilt_deg = 40.0;
+  EXPECT_GT(share_with_front_middle(s, segment_scene(s, prm), 0.71f, 0.735f), 0.9);
+}
+
+TEST(VoxelRegionSplitTilt, FlatAndCurvedSurfacesAreNotSplit) {
+  SegmentationParams prm = SegmentationParams::fused_scene();
+  prm.voxel_split_tilt_deg = 8.0;
+  const Scene flat = surface([](float) { return 0.0f; }, 3.0f);
+  EXPECT_EQ(segment_scene(flat, prm).num_segments, 1);
+  // A cylinder of radius 2 m (normals within 17.5 degrees of vertical) and one of 1.5 m.
+  for (float r : {2.0f, 1.5f}) {
+    const Scene arc = surface(
+        [r](float x) {
+          const float u = x - 0.6f;
+          return std::sqrt(r * r - u * u) - r;
+        },
+        1.0f);
+    SegmentationParams off = prm;
+    off.voxel_split_tilt_deg = 0.0;
+    const int whole = segment_scene(arc, off).num_segments;
+    EXPECT_EQ(segment_scene(arc, prm).num_segments, whole) << "radius " << r;
+  }
+}
+
+TEST(VoxelRegionSplitTilt, DeterministicAndThreadIndependent) {
+  Scene s = slab();
+  const Scene second = slab();
+  for (std::size_t p = 0; p < second.size(); ++p) {
+    s.xyz.push_back(second.xyz[p] + Eigen::Vector3f(1.6f, 0.0f, 0.0f));
+    s.rgb.push_back(second.rgb[p]);
+  }
+  s.sensor_origin = Eigen::Vector3d(1.4, -1.8, 1.8);
+  SegmentationParams prm = SegmentationParams::fused_scene();
+  const Segmentation a = segment_deterministically(s, prm);
+  prm.voxel_split_tilt_deg = 0.0;
+  EXPECT_GE(a.num_segments, segment_scene(s, prm).num_segments + 2);
+}
+
+TEST(VoxelRegionSplitTilt, BadParameter) {
+  const Scene s = surface([](float) { return 0.0f; }, 1.0f);
+  SegmentationParams prm = SegmentationParams::fused_scene();
+  prm.voxel_split_tilt_deg = -1.0;
+  EXPECT_THROW(segment_scene(s, prm), InvalidArgument);
+  prm.voxel_split_tilt_deg = 46.0;
+  EXPECT_THROW(segment_scene(s, prm), InvalidArgument);
+  prm.voxel_split_tilt_deg = std::nan("");
   EXPECT_THROW(segment_scene(s, prm), InvalidArgument);
 }
 

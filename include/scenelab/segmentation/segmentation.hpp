@@ -245,6 +245,21 @@ struct SegmentationParams {
   /// (at most 5 rounds). The same guards then decide the split. Off by default: measured on the
   /// tuning scenes only (docs/segmentation.md, docs/results.md). In [0, 100].
   double voxel_split_cut_smoothness = 0.0;
+  /// Session 7 (s7-seg), a third partition for voxel_split_step, tried on a region that the
+  /// two-means (and the cut) partition leave whole: the *tilt band*. Next to a convex crease the
+  /// voxel normals (PCA over several centimetres) tilt towards the other face, so a narrow face
+  /// flush with the region (a table top's edge over its leg panel or drawer fronts, a cushion's
+  /// front over a sofa's frame) shows as a band of tilted normals on a flat surface. The region's
+  /// voxel normals, smoothed over its 26-neighbourhood (two passes), are projected on its tangent
+  /// plane and cut in two by 1-D two-means of their component along the principal direction of
+  /// these projections. The cut is made when the two sides' mean voxel normals are at least this
+  /// many degrees apart, the smaller side's smoothed centroids lie on the larger side's plane fit
+  /// (mean offset within tau(d): a bent or curved surface's sides do not), it is narrow (at least
+  /// a third of its voxels touch the other side), each side is one piece of at least 30 voxels and
+  /// voxel_min_segment_size points, and the border has at least 20 voxels. 0 turns it off; also off
+  /// when voxel_split_step is 0. Default 8 degrees (docs/segmentation.md, step 2b; docs/results.md,
+  /// "Session 7"). In [0, 45].
+  double voxel_split_tilt_deg = 8.0;
 
   /// The paper's rule everywhere (method points): the defaults above without the voxel method.
   static SegmentationParams paper() {

@@ -115,6 +115,8 @@ inline void validate(const SegmentationParams& params) {
     fail("voxel_split_step", "must be in [0, 1) metres (0: off)");
   if (!(params.voxel_split_cut_smoothness >= 0.0 && params.voxel_split_cut_smoothness <= 100.0))
     fail("voxel_split_cut_smoothness", "must be in [0, 100] (0: the two-means partition)");
+  if (!(params.voxel_split_tilt_deg >= 0.0 && params.voxel_split_tilt_deg <= 45.0))
+    fail("voxel_split_tilt_deg", "must be in [0, 45] degrees (0: off)");
 }
 
 inline GrowthMethod resolve_method(const Scene& scene, const SegmentationParams& params) {
