@@ -108,6 +108,46 @@ void check_boosted_options(const ExperimentParams& params) {
       (params.context_vertical_feature >= 0 && !params.stack_context))
     throw InvalidArgument("context vertical feature must be -1 or, with stack_context, >= 0; got " +
                           std::to_string(params.context_vertical_feature));
+  if (params.stack_edge_block != "associative" && params.stack_edge_block != "non_associative")
+    throw InvalidArgument("stack edge block must be associative or non_associative, got '" +
+                          params.stack_edge_block + "'");
+  if (params.stack_edge_block != "associative" && !params.stack_edge_boosted)
+    throw InvalidArgument("stack edge block '" + params.stack_edge_block +
+                          "' needs stack_edge_boosted");
+  if (params.stack_edge_boosted) {
+    // Stacked edge scores: extra edge columns of an MRF with edge terms over the classes.
+    if (params.node_model != "mrf")
+      throw InvalidArgument("stack_edge_boosted stacks edge scores into an MRF (node model mrf)");
+    if (params.variant != "assoc" && params.variant != "nonassoc" && params.variant != "parsimon")
+      throw InvalidArgument(
+          "stack_edge_boosted needs a variant with edge terms (assoc, nonassoc "
+          "or parsimon), got '" +
+          params.variant + "'");
+    if (params.stack_test_scores != "refit")
+      throw InvalidArgument(
+          "stack_edge_boosted scores the test edges by refitted trees: stack test scores must be "
+          "refit, got '" +
+          params.stack_test_scores + "'");
+    if (params.label_space != LabelSpace::classes)
+      throw InvalidArgument(
+          "stack_edge_boosted: the edge trees' target needs classes, not attributes");
+    const BoostedNodeParams& e = params.edge_boosted;
+    if (e.depth_grid.empty() || e.rounds_grid.empty())
+      throw InvalidArgument("edge trees: empty depth or rounds grid");
+    for (int d : e.depth_grid) {
+      BoostedTreesParams t = e.trees;
+      t.max_depth = d;
+      t.rounds = 1;
+      check_boosted_trees_params(t);
+    }
+    for (int t : e.rounds_grid)
+      if (t < 1)
+        throw InvalidArgument("edge trees: rounds must be positive, got " + std::to_string(t));
+    if (e.inner_folds < 2)
+      throw InvalidArgument("edge trees: inner folds must be at least 2, got " +
+                            std::to_string(e.inner_folds));
+    check_boosted_trees_params(e.trees);
+  }
   const bool used = params.node_model == "gbt" || stacking;
   if (!used) return;
   if (params.label_space != LabelSpace::classes)
