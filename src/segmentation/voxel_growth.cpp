@@ -443,10 +443,11 @@ bool cut_partition(const Voxels& vx, const std::vector<std::uint32_t>& region,
 }
 
 /// Session 6: splits grown regions made of two parallel surfaces (SegmentationParams::
-/// voxel_split_step; docs/segmentation.md, "The voxel method", step 2b). Relabels the voxels of
-/// every split region by connected components of its two sides (new ranks after num_ranks) and
-/// returns the pairs of adjacent components from opposite sides, which the merge passes keep
-/// apart.
+/// voxel_split_step; docs/segmentation.md, "The voxel method", step 2b), and (session 7,
+/// voxel_split_tilt_deg) a narrow band of crease-tilted normals off a flat region. Relabels the
+/// voxels of every split region by connected components of its two sides (new ranks after
+/// num_ranks) and returns the pairs of adjacent components from opposite sides, which the merge
+/// passes keep apart.
 RankPairs split_regions(const Voxels& vx, const SegmentationParams& params, const Tolerance& tau,
                         const Eigen::Vector3f& origin, std::vector<std::int32_t>& label,
                         int& num_ranks) {
