@@ -292,7 +292,8 @@ double share_with_front_middle(const Scene& s, const Segmentation& seg, float z0
 TEST(VoxelRegionSplitTilt, BandOfTiltedNormalsUnderACreaseIsSplit) {
   const Scene s = slab();
   SegmentationParams prm = SegmentationParams::fused_scene();
-  EXPECT_EQ(prm.voxel_split_tilt_deg, 8.0);  // on by default (session 7)
+  EXPECT_EQ(prm.voxel_split_tilt_deg, 0.0);  // off by default (session 7)
+  prm.voxel_split_tilt_deg = 8.0;
   const Segmentation on = segment_scene(s, prm);
   check_coverage(s, on);
   prm.voxel_split_tilt_deg = 0.0;
@@ -340,6 +341,7 @@ TEST(VoxelRegionSplitTilt, DeterministicAndThreadIndependent) {
   }
   s.sensor_origin = Eigen::Vector3d(1.4, -1.8, 1.8);
   SegmentationParams prm = SegmentationParams::fused_scene();
+  prm.voxel_split_tilt_deg = 8.0;
   const Segmentation a = segment_deterministically(s, prm);
   prm.voxel_split_tilt_deg = 0.0;
   EXPECT_GE(a.num_segments, segment_scene(s, prm).num_segments + 2);

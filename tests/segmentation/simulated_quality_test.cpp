@@ -129,23 +129,22 @@ TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
       pooled_points += static_cast<double>(q.points);
       ++scenes;
       if (custom) continue;
-      // Regression floors, per scene 0.01 below the measured pure-point share (session 7, tilt band
-      // on: office 0.9725, 0.9715, 0.9717 (floor kept at session 5's 0.974 - 0.01); home 0.9399,
-      // 0.9542, 0.9069: target 0.95) and UE (<= 0.043); segment counts measured 49-150 (target
-      // 30-120; office 3 at 132 and home 1 at 150 are above it: the tilt band added 2-16 segments
-      // per scene, docs/results.md "Session 7").
+      // Regression floors, per scene 0.01 below the measured pure-point share (session 6: office
+      // 0.970, 0.968, 0.974; home 0.928, 0.954, 0.897: target 0.95) and UE (<= 0.047); segment
+      // counts measured 47-138 (target 30-120; home 1 is above it). With the tilt band
+      // (SCENELAB_SIM_SPLIT_TILT=8, off by default) 49-150 segments: docs/results.md "Session 7".
       const bool office = std::string(kind) == "office";
-      const double measured[2][3] = {{0.972, 0.971, 0.974}, {0.939, 0.954, 0.906}};
+      const double measured[2][3] = {{0.970, 0.968, 0.974}, {0.928, 0.954, 0.897}};
       EXPECT_GE(q.pure_point_fraction, measured[office ? 0 : 1][seed - 1] - 0.01)
           << kind << " seed " << seed;
       EXPECT_LT(q.under_segmentation_error, 0.055) << kind << " seed " << seed;
       EXPECT_GE(seg.num_segments, 40) << kind << " seed " << seed;
-      EXPECT_LE(seg.num_segments, office ? 140 : 160) << kind << " seed " << seed;
+      EXPECT_LE(seg.num_segments, office ? 125 : 140) << kind << " seed " << seed;
     }
   std::cout << "mean pure-point share " << sum_pure / scenes << ", pooled over the scenes' points "
             << pooled_pure / pooled_points << "\n";
   if (!custom) {
-    EXPECT_GE(sum_pure / scenes, 0.947);  // measured 0.9528 (session 7; session 6: 0.9483)
+    EXPECT_GE(sum_pure / scenes, 0.943);  // measured 0.9483 (session 6; tilt band on: 0.9528)
   }
 }
 

@@ -257,9 +257,11 @@ struct SegmentationParams {
   /// (mean offset within tau(d): a bent or curved surface's sides do not), it is narrow (at least
   /// a third of its voxels touch the other side), each side is one piece of at least 30 voxels and
   /// voxel_min_segment_size points, and the border has at least 20 voxels. 0 turns it off; also off
-  /// when voxel_split_step is 0. Default 8 degrees (docs/segmentation.md, step 2b; docs/results.md,
-  /// "Session 7"). In [0, 45].
-  double voxel_split_tilt_deg = 8.0;
+  /// when voxel_split_step is 0. Default 0 (off): at 8 degrees it raises the tuning scenes' pure
+  /// share (pooled 0.9484 -> 0.9529) but hardly the held-out scenes' (0.9326 -> 0.9337), and adds
+  /// 2-21 segments per scene (docs/segmentation.md, step 2b; docs/results.md, "Session 7").
+  /// In [0, 45].
+  double voxel_split_tilt_deg = 0.0;
 
   /// The paper's rule everywhere (method points): the defaults above without the voxel method.
   static SegmentationParams paper() {
