@@ -827,17 +827,18 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params, cons
       if (tilt) {
         // A band of normals blurred by a crease next to the region: the two sides' mean voxel
         // normals at least voxel_split_tilt_deg apart, while the smaller side's centroids lie on
-        // the larger side's plane (within tau(d) on average: a bent or curved surface's sides do
-        // not).
+        // the larger side's plane (within tau(d) on average: only a strong bend fails this; the
+        // narrowness guard does most of the work). The border: the voxels of each side touching
+        // the other, at least kMinBorderPairs on the side with fewer.
         const int big = 1 - small_side;
-        const double cos_tilt = sides[0].nsum.normalized().dot(sides[1].nsum.normalized());
+        const bool normals = sides[0].nsum.norm() > 0.0 && sides[1].nsum.norm() > 0.0;
+        const double cos_tilt =
+            normals ? sides[0].nsum.normalized().dot(sides[1].nsum.normalized()) : 1.0;
         double off = 0.0;
         for (std::size_t i = 0; i < n; ++i)
           if (side[i] == small_side) off += ws[big].normal.dot(xs[i] - ws[big].mean);
         off /= sides[small_side].m;
-        int border = 0;
-        for (std::size_t i = 0; i < n; ++i)
-          if (hop[i] == 0 && side[i] == 0) ++border;
+        const double border = std::min(touching[0], touching[1]);
         split = cos_tilt <= std::cos(params.voxel_split_tilt_deg * M_PI / 180) &&
                 std::abs(off) <= tau(static_cast<float>(dm)) && border >= kMinBorderPairs &&
                 share >= kMinBandTouchingShare;
