@@ -347,6 +347,24 @@ TEST(VoxelRegionSplitTilt, DeterministicAndThreadIndependent) {
   EXPECT_GE(a.num_segments, segment_scene(s, prm).num_segments + 2);
 }
 
+TEST(VoxelRegionSplitTilt, AWideBentStripIsNotABand) {
+  // The last 10 cm of the surface bent up by 11 degrees: its normals are tilted past the band
+  // angle and its points stay within tau of the plane on average, but it is about 7 voxels wide,
+  // not a crease band, so the narrowness guard refuses it. (Checked when written: with that guard
+  // removed, a temporary edit, this strip is split off; 5 cm bent by 18 degrees is split with it.)
+  const float slope = std::tan(11.0f * static_cast<float>(M_PI) / 180.0f);
+  const Scene bent =
+      surface([slope](float x) { return x < 1.1f ? 0.0f : (x - 1.1f) * slope; }, 1.0f);
+  SegmentationParams prm = SegmentationParams::fused_scene();
+  prm.voxel_split_tilt_deg = 0.0;
+  const int off = segment_scene(bent, prm).num_segments;
+  prm.voxel_split_tilt_deg = 8.0;
+  const Segmentation on = segment_scene(bent, prm);
+  check_coverage(bent, on);
+  EXPECT_EQ(off, 1);
+  EXPECT_EQ(on.num_segments, off);
+}
+
 TEST(VoxelRegionSplitTilt, BadParameter) {
   const Scene s = surface([](float) { return 0.0f; }, 1.0f);
   SegmentationParams prm = SegmentationParams::fused_scene();
