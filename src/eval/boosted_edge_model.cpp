@@ -12,25 +12,15 @@
 #include "scenelab/binning/binning.hpp"
 #include "scenelab/core/error.hpp"
 #include "scenelab/eval/boosted_node_model.hpp"
+#include "tree_inputs.hpp"
 
 namespace scenelab {
 namespace {
 
 using detail::run_jobs;
 
-const Eigen::MatrixXd& raw_nodes_of(const SegmentDataset& dataset, const SegmentScene& scene) {
-  if (scene.raw_node_features.cols() > 0) return scene.raw_node_features;
-  if (dataset.node_binned)
-    throw InvalidArgument("edge trees need raw node features; the scenes hold binned ones only",
-                          scene.name);
-  return scene.node_features;
-}
-
 BoostedTreesParams edge_tree_params(const ExperimentParams& params, int max_depth, int rounds) {
-  BoostedTreesParams p = params.edge_boosted.trees;
-  p.max_depth = max_depth;
-  p.rounds = rounds;
-  return p;
+  return detail::shaped(params.edge_boosted.trees, max_depth, rounds);
 }
 
 // Per scene of a split: its edge rows.
@@ -77,7 +67,7 @@ EdgeRows edge_rows(const SegmentDataset& dataset, int s) {
   if (s < 0 || s >= static_cast<int>(dataset.scenes.size()))
     throw InvalidArgument("edge rows: scene index " + std::to_string(s) + " out of range");
   const SegmentScene& scene = dataset.scenes[static_cast<std::size_t>(s)];
-  const Eigen::MatrixXd& nodes = raw_nodes_of(dataset, scene);
+  const Eigen::MatrixXd& nodes = detail::raw_node_values(dataset, scene, "edge trees");
   const int E = scene.num_edges();
   if (scene.edge_features.rows() != E || (E > 0 && scene.edge_features.cols() == 0))
     throw InvalidArgument("edge trees need edge features: the scene has " +

@@ -14,19 +14,15 @@
 
 #include "run_jobs.hpp"
 #include "scenelab/core/error.hpp"
+#include "tree_inputs.hpp"
 
 namespace scenelab {
 namespace {
 
 using detail::run_jobs;
 
-// The matrix holding a scene's raw node values (see make_fold_model).
 const Eigen::MatrixXd& raw_of(const SegmentDataset& dataset, const SegmentScene& scene) {
-  if (scene.raw_node_features.cols() > 0) return scene.raw_node_features;
-  if (dataset.node_binned)
-    throw InvalidArgument("boosted trees need raw node features; the scenes hold binned ones only",
-                          scene.name);
-  return scene.node_features;
+  return detail::raw_node_values(dataset, scene, "boosted trees");
 }
 
 std::vector<int> selected_columns(const ExperimentParams& params, int available) {
@@ -44,10 +40,7 @@ std::vector<int> selected_columns(const ExperimentParams& params, int available)
 }
 
 BoostedTreesParams tree_params(const ExperimentParams& params, int max_depth, int rounds) {
-  BoostedTreesParams p = params.boosted.trees;
-  p.max_depth = max_depth;
-  p.rounds = rounds;
-  return p;
+  return detail::shaped(params.boosted.trees, max_depth, rounds);
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <initializer_list>
 #include <vector>
 
 #include "check_coverage.hpp"
@@ -176,15 +177,22 @@ TEST(VoxelRegionSplit, DeterministicAndThreadIndependent) {
   EXPECT_GE(a.num_segments, 6);
 }
 
-TEST(VoxelRegionSplit, BadParameter) {
-  const Scene s = surface([](float x) { return stepped(x); }, 1.0f);
+/// Segmenting `s` with `field` set to each of `values` (and NaN) throws InvalidArgument.
+void expect_rejected(const Scene& s, double SegmentationParams::*field,
+                     std::initializer_list<double> values) {
+  for (double v : values) {
+    SegmentationParams prm = SegmentationParams::fused_scene();
+    prm.*field = v;
+    EXPECT_THROW(segment_scene(s, prm), InvalidArgument) << v;
+  }
   SegmentationParams prm = SegmentationParams::fused_scene();
-  prm.voxel_split_step = -0.001;
+  prm.*field = std::nan("");
   EXPECT_THROW(segment_scene(s, prm), InvalidArgument);
-  prm.voxel_split_step = 1.0;
-  EXPECT_THROW(segment_scene(s, prm), InvalidArgument);
-  prm.voxel_split_step = std::nan("");
-  EXPECT_THROW(segment_scene(s, prm), InvalidArgument);
+}
+
+TEST(VoxelRegionSplit, BadParameter) {
+  expect_rejected(surface([](float x) { return stepped(x); }, 1.0f),
+                  &SegmentationParams::voxel_split_step, {-0.001, 1.0});
 }
 
 // The step-following partition (SegmentationParams::voxel_split_cut_smoothness, s6-cut): a floor
@@ -239,14 +247,8 @@ TEST(VoxelRegionSplitCut, DeterministicAndThreadIndependent) {
 }
 
 TEST(VoxelRegionSplitCut, BadParameter) {
-  const Scene s = surface([](float) { return 0.0f; }, 1.0f);
-  SegmentationParams prm = SegmentationParams::fused_scene();
-  prm.voxel_split_cut_smoothness = -0.1;
-  EXPECT_THROW(segment_scene(s, prm), InvalidArgument);
-  prm.voxel_split_cut_smoothness = 101.0;
-  EXPECT_THROW(segment_scene(s, prm), InvalidArgument);
-  prm.voxel_split_cut_smoothness = std::nan("");
-  EXPECT_THROW(segment_scene(s, prm), InvalidArgument);
+  expect_rejected(surface([](float) { return 0.0f; }, 1.0f),
+                  &SegmentationParams::voxel_split_cut_smoothness, {-0.1, 101.0});
 }
 
 // The tilt band (SegmentationParams::voxel_split_tilt_deg, s7-seg): a table-like slab seen from
@@ -366,14 +368,8 @@ TEST(VoxelRegionSplitTilt, AWideBentStripIsNotABand) {
 }
 
 TEST(VoxelRegionSplitTilt, BadParameter) {
-  const Scene s = surface([](float) { return 0.0f; }, 1.0f);
-  SegmentationParams prm = SegmentationParams::fused_scene();
-  prm.voxel_split_tilt_deg = -1.0;
-  EXPECT_THROW(segment_scene(s, prm), InvalidArgument);
-  prm.voxel_split_tilt_deg = 46.0;
-  EXPECT_THROW(segment_scene(s, prm), InvalidArgument);
-  prm.voxel_split_tilt_deg = std::nan("");
-  EXPECT_THROW(segment_scene(s, prm), InvalidArgument);
+  expect_rejected(surface([](float) { return 0.0f; }, 1.0f),
+                  &SegmentationParams::voxel_split_tilt_deg, {-1.0, 46.0});
 }
 
 }  // namespace
