@@ -1470,6 +1470,169 @@ void settle_small_segments(const Voxels& vx, const SegmentationParams& params, c
   }
 }
 
+/// Slab edges (voxel_slab_edge): along a convex crease under a face that looks up (a table top,
+/// a seat, a shelf board), the top's own edge face (a few centimetres tall, flush with or a few
+/// millimetres proud of the face below) is grown into the segment below it, whose normals it
+/// shares. For each pair of adjacent segments R (its plane at least 60 degrees from up) and T
+/// with at least kMinPairs voxel pairs of border, both are looked at near the border only (their
+/// voxels within kLocalHops hops of it): T's local plane must face up (within 25 degrees), R's
+/// local voxels must lie below it and T's behind R's local plane (a convex crease). Then R's
+/// voxels within w = voxel_slab_edge below T's local plane (and at most half a voxel above it),
+/// reached from the border within ceil(w / voxel_size) + 1 hops through such voxels, are claimed
+/// by T. Claims are made on the labels as they are and then applied; a voxel claimed by two tops
+/// goes to the nearer plane; a top takes at most kMaxShare times its own points in all.
+void move_slab_edges(const Voxels& vx, const SegmentationParams& params,
+                     const Eigen::Vector3f& origin, std::vector<std::int32_t>& label,
+                     int num_ranks) {
+  constexpr double kUpCos = 0.9063;       // T's local plane within 25 degrees of up
+  constexpr double kSideCos = 0.5;        // R's plane at least 60 degrees from up
+  constexpr std::uint32_t kMinPairs = 5;  // border voxel pairs of a crease
+  constexpr int kLocalHops = 4;
+  constexpr int kTopHops = 6;  // T reaches this many hops from the border (9 cm)
+  constexpr double kMinLocalVoxels = 10.0;
+  constexpr double kMaxShare = 3.0;    // a top takes at most 3 times its own points in all
+  constexpr double kMaxOfSide = 0.25;  // a band is at most a quarter of R's points
+  const std::size_t nv = vx.size();
+  const std::size_t nr = static_cast<std::size_t>(num_ranks);
+  const double w = params.voxel_slab_edge;
+  const double above = 0.5 * params.voxel_size;
+  const Eigen::Vector3d up = params.up.normalized();
+  auto pos = [&](std::uint32_t c) {
+    return Eigen::Vector3d((vx.centroid[c] - origin).cast<double>());
+  };
+  std::vector<PlaneSums> sums(nr);
+  std::vector<std::int64_t> points(nr, 0);
+  for (std::size_t c = 0; c < nv; ++c) {
+    if (label[c] == kNone) continue;
+    const auto r = static_cast<std::size_t>(label[c]);
+    sums[r].add(pos(static_cast<std::uint32_t>(c)), vx.normal[c].cast<double>());
+    points[r] += vx.count[c];
+  }
+  std::vector<char> side(nr, 0);
+  for (std::size_t r = 0; r < nr; ++r)
+    side[r] = sums[r].m >= 3.0 && std::abs(sums[r].fit().normal.dot(up)) <= kSideCos;
+  // Border pairs from a side segment R to any other segment T.
+  std::unordered_map<std::uint64_t, std::uint32_t> pairs;
+  auto key = [](std::int32_t a, std::int32_t b) {
+    return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) |
+           static_cast<std::uint32_t>(b);
+  };
+  for (std::size_t c = 0; c < nv; ++c) {
+    const std::int32_t a = label[c];
+    if (a == kNone || !side[static_cast<std::size_t>(a)]) continue;
+    for (std::uint32_t k = vx.nb_begin[c]; k < vx.nb_begin[c + 1]; ++k) {
+      const std::int32_t b = label[vx.nb[k]];
+      if (b != kNone && b != a) ++pairs[key(a, b)];
+    }
+  }
+  std::vector<std::pair<std::int32_t, std::int32_t>> cand;
+  for (const auto& [k, n] : pairs)
+    if (n >= kMinPairs)
+      cand.emplace_back(static_cast<std::int32_t>(k >> 32),
+                        static_cast<std::int32_t>(k & 0xffffffffu));
+  if (cand.empty()) return;
+  std::sort(cand.begin(), cand.end());
+  // Voxels of each R.
+  std::vector<std::vector<std::uint32_t>> members(nr);
+  {
+    std::vector<char> wanted(nr, 0);
+    for (const auto& rt : cand) wanted[static_cast<std::size_t>(rt.first)] = 1;
+    for (std::size_t c = 0; c < nv; ++c)
+      if (label[c] != kNone && wanted[static_cast<std::size_t>(label[c])])
+        members[static_cast<std::size_t>(label[c])].push_back(static_cast<std::uint32_t>(c));
+  }
+  std::vector<int> depth(nv, -1);
+  int reached = 0;  // the largest hop count of the last search
+  // Breadth-first search within segment `own` from `seeds`, at most `hops` hops, through voxels
+  // that pass `keep`; returns the voxels reached (depth is reset afterwards).
+  auto search = [&](std::vector<std::uint32_t> queue, std::int32_t own, int hops, auto&& keep) {
+    for (std::uint32_t c : queue) depth[c] = 1;
+    for (std::size_t q = 0; q < queue.size(); ++q) {
+      const std::uint32_t c = queue[q];
+      if (depth[c] >= hops) continue;
+      for (std::uint32_t k = vx.nb_begin[c]; k < vx.nb_begin[c + 1]; ++k) {
+        const std::uint32_t e = vx.nb[k];
+        if (label[e] != own || depth[e] >= 0 || !keep(e)) continue;
+        depth[e] = depth[c] + 1;
+        queue.push_back(e);
+      }
+    }
+    reached = 0;
+    for (std::uint32_t c : queue) {
+      reached = std::max(reached, depth[c]);
+      depth[c] = -1;
+    }
+    return queue;
+  };
+  auto all = [](std::uint32_t) { return true; };
+  const int hops = static_cast<int>(std::ceil(w / params.voxel_size)) + 1;
+  std::vector<std::int32_t> claim(nv, kNone);
+  std::vector<float> claim_h(nv, 0.0f);
+  std::vector<std::uint32_t> seeds_r, seeds_t;
+  std::vector<char> mark(nv, 0);
+  for (const auto& [r, t] : cand) {
+    // The two sides of the border.
+    seeds_r.clear();
+    seeds_t.clear();
+    for (std::uint32_t c : members[static_cast<std::size_t>(r)]) {
+      bool next_to_t = false;
+      for (std::uint32_t k = vx.nb_begin[c]; k < vx.nb_begin[c + 1]; ++k) {
+        const std::uint32_t e = vx.nb[k];
+        if (label[e] != t) continue;
+        next_to_t = true;
+        if (!mark[e]) {
+          mark[e] = 1;
+          seeds_t.push_back(e);
+        }
+      }
+      if (next_to_t) seeds_r.push_back(c);
+    }
+    for (std::uint32_t e : seeds_t) mark[e] = 0;
+    PlaneSums lt, lr;
+    for (std::uint32_t c : search(seeds_t, t, kTopHops, all))
+      lt.add(pos(c), vx.normal[c].cast<double>());
+    if (reached < kTopHops) continue;  // T is a narrow face itself, not a slab's top
+    for (std::uint32_t c : search(seeds_r, r, kLocalHops, all))
+      lr.add(pos(c), vx.normal[c].cast<double>());
+    if (lt.m < kMinLocalVoxels || lr.m < kMinLocalVoxels) continue;
+    const PlaneFit pt = lt.fit(), pr = lr.fit();
+    if (pt.normal.dot(up) < kUpCos || std::abs(pr.normal.dot(up)) > kSideCos) continue;
+    // Convex: R's local voxels below T's plane, T's behind R's.
+    if (pt.normal.dot(pr.mean - pt.mean) >= 0.0 || pr.normal.dot(pt.mean - pr.mean) >= 0.0)
+      continue;
+    auto height = [&](std::uint32_t c) { return pt.normal.dot(pos(c) - pt.mean); };
+    auto in_band = [&](std::uint32_t c) {
+      const double h = height(c);
+      return h > -w && h < above;
+    };
+    std::vector<std::uint32_t> start;
+    for (std::uint32_t c : seeds_r)
+      if (in_band(c)) start.push_back(c);
+    const std::vector<std::uint32_t> band = search(start, r, hops, in_band);
+    std::int64_t band_points = 0;
+    for (std::uint32_t c : band) band_points += vx.count[c];
+    if (static_cast<double>(band_points) >
+        kMaxOfSide * static_cast<double>(points[static_cast<std::size_t>(r)]))
+      continue;  // not a strip along R's edge: R is a narrow face itself
+    for (std::uint32_t c : band) {
+      const auto h = static_cast<float>(std::abs(height(c)));
+      if (claim[c] == kNone || h < claim_h[c]) {
+        claim[c] = t;
+        claim_h[c] = h;
+      }
+    }
+  }
+  std::vector<std::int64_t> taken(nr, 0);
+  for (std::size_t c = 0; c < nv; ++c)
+    if (claim[c] != kNone) taken[static_cast<std::size_t>(claim[c])] += vx.count[c];
+  for (std::size_t c = 0; c < nv; ++c) {
+    if (claim[c] == kNone) continue;
+    const auto t = static_cast<std::size_t>(claim[c]);
+    if (static_cast<double>(taken[t]) <= kMaxShare * static_cast<double>(points[t]))
+      label[c] = claim[c];
+  }
+}
+
 }  // namespace
 
 VoxelGrowth grow_voxels(const Scene& scene, const std::vector<std::uint32_t>& valid,
@@ -1518,6 +1681,7 @@ VoxelGrowth grow_voxels(const Scene& scene, const std::vector<std::uint32_t>& va
   for (std::size_t c = 0; c < nv; ++c)
     if (label[c] != kNone)
       label[c] = static_cast<std::int32_t>(find_root(parent, static_cast<std::uint32_t>(label[c])));
+  if (params.voxel_slab_edge > 0.0) move_slab_edges(vx, params, origin, label, num_ranks);
   out.num_ranks = num_ranks;
   out.rank.assign(scene.size(), kNone);
   for (std::size_t s = 0; s < grid.size(); ++s) out.rank[grid.original(s)] = label[grid.cell_of(s)];

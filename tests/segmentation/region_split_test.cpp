@@ -1,5 +1,6 @@
 // Tests of the split of grown regions (SegmentationParams::voxel_split_step, session 6; the cut,
-// s6-cut; the tilt band, voxel_split_tilt_deg, session 7): a floor
+// s6-cut; the tilt band, voxel_split_tilt_deg, session 7) and of the slab edges
+// (voxel_slab_edge, session 8, at the end of the file): a floor
 // whose two halves are parallel planes 8 mm apart, joined by a gentle ramp that the growth
 // crosses, is one segment without the split and two with it (and the merge passes do not join
 // them again); a flat noisy floor and a gently curved surface stay one segment; the output is
@@ -257,15 +258,16 @@ TEST(VoxelRegionSplitCut, BadParameter) {
 // front (another part of the object, the same colour): next to the crease the voxel normals tilt
 // towards the top, so that band is split from the rest of the front.
 
-/// The slab: top (z = 0.75, y in [0, 0.6]) and front (y = 0, z in [0.35, 0.75]), points every
-/// 5 mm, noise of +-1 mm along each face's normal, seen from (0.6, -1.6, 1.8).
-Scene slab() {
+/// The slab: top (z = 0.75, y in [0, depth], 0.6 m unless given) and front (y = 0, z in
+/// [0.35, 0.75]), points every 5 mm, noise of +-1 mm along each face's normal, seen from
+/// (0.6, -1.6, 1.8).
+Scene slab(int top_rows = 120) {
   Scene s;
   s.sensor_origin = Eigen::Vector3d(0.6, -1.6, 1.8);
   std::uint64_t k = 0;
   for (int i = 0; i < 240; ++i) {
     const float x = 0.0025f + 0.005f * static_cast<float>(i);
-    for (int j = 0; j < 120; ++j, ++k)
+    for (int j = 0; j < top_rows; ++j, ++k)
       s.xyz.emplace_back(x, 0.0025f + 0.005f * static_cast<float>(j), 0.75f + noise(k, 0.001f));
     for (int j = 0; j < 80; ++j, ++k)
       s.xyz.emplace_back(x, noise(k, 0.001f), 0.7475f - 0.005f * static_cast<float>(j));
@@ -295,6 +297,7 @@ TEST(VoxelRegionSplitTilt, BandOfTiltedNormalsUnderACreaseIsSplit) {
   const Scene s = slab();
   SegmentationParams prm = SegmentationParams::fused_scene();
   EXPECT_EQ(prm.voxel_split_tilt_deg, 0.0);  // off by default (session 7)
+  prm.voxel_slab_edge = 0.0;                 // which would move that band to the top
   prm.voxel_split_tilt_deg = 8.0;
   const Segmentation on = segment_scene(s, prm);
   check_coverage(s, on);
@@ -343,6 +346,7 @@ TEST(VoxelRegionSplitTilt, DeterministicAndThreadIndependent) {
   }
   s.sensor_origin = Eigen::Vector3d(1.4, -1.8, 1.8);
   SegmentationParams prm = SegmentationParams::fused_scene();
+  prm.voxel_slab_edge = 0.0;
   prm.voxel_split_tilt_deg = 8.0;
   const Segmentation a = segment_deterministically(s, prm);
   prm.voxel_split_tilt_deg = 0.0;
@@ -370,6 +374,125 @@ TEST(VoxelRegionSplitTilt, AWideBentStripIsNotABand) {
 TEST(VoxelRegionSplitTilt, BadParameter) {
   expect_rejected(surface([](float) { return 0.0f; }, 1.0f),
                   &SegmentationParams::voxel_split_tilt_deg, {-1.0, 46.0});
+}
+
+// Slab edges (SegmentationParams::voxel_slab_edge, session 8): the slab's front top 3 cm stand for
+// the top's own edge face. Under the convex crease they are grown with the front, whose normals
+// they share; the rule gives them to the top.
+
+/// The segment holding most of the points that `where` selects, and its share of them.
+template <class Where>
+std::int32_t majority_segment(const Scene& s, const Segmentation& seg, Where where) {
+  std::vector<int> count(static_cast<std::size_t>(seg.num_segments), 0);
+  for (std::size_t p = 0; p < s.size(); ++p)
+    if (where(s.xyz[p])) ++count[static_cast<std::size_t>(seg.segment[p])];
+  return static_cast<std::int32_t>(std::max_element(count.begin(), count.end()) - count.begin());
+}
+
+/// The share of the slab front's points with z in [z0, z1) that lie in segment `id`.
+double front_share_in(const Scene& s, const Segmentation& seg, std::int32_t id, float z0,
+                      float z1) {
+  int in = 0, total = 0;
+  for (std::size_t p = 0; p < s.size(); ++p)
+    if (s.xyz[p].y() < 0.002f && s.xyz[p].z() >= z0 && s.xyz[p].z() < z1) {
+      ++total;
+      in += seg.segment[p] == id ? 1 : 0;
+    }
+  return total > 0 ? static_cast<double>(in) / total : 0.0;
+}
+
+bool top_middle(const Eigen::Vector3f& x) { return x.z() > 0.745f && x.y() > 0.2f && x.y() < 0.4f; }
+bool front_middle(const Eigen::Vector3f& x) {
+  return x.y() < 0.002f && x.z() >= 0.45f && x.z() < 0.65f;
+}
+
+TEST(VoxelSlabEdge, TopEdgeUnderAConvexCreaseJoinsTheTop) {
+  const Scene s = slab();
+  SegmentationParams prm = SegmentationParams::fused_scene();
+  EXPECT_EQ(prm.voxel_slab_edge, 0.03);  // on by default (session 8)
+  const Segmentation on = segment_deterministically(s, prm);
+  check_coverage(s, on);
+  const std::int32_t top = majority_segment(s, on, top_middle);
+  const std::int32_t front = majority_segment(s, on, front_middle);
+  ASSERT_NE(top, front);
+  // The front's top 2.5-3 cm are the top's; the front from 5 cm below the crease down is whole.
+  EXPECT_GT(front_share_in(s, on, top, 0.72f, 0.735f), 0.9);
+  EXPECT_GT(front_share_in(s, on, top, 0.725f, 0.75f), 0.9);
+  EXPECT_GT(front_share_in(s, on, front, 0.36f, 0.70f), 0.98);
+  EXPECT_EQ(on.num_segments, 2);
+  // Off, the band stays with the front.
+  prm.voxel_slab_edge = 0.0;
+  const Segmentation off = segment_scene(s, prm);
+  const std::int32_t front_off = majority_segment(s, off, front_middle);
+  EXPECT_GT(front_share_in(s, off, front_off, 0.72f, 0.735f), 0.9);
+  EXPECT_EQ(off.num_segments, 2);
+}
+
+TEST(VoxelSlabEdge, OnlyUnderFacesThatLookUp) {
+  // The same slab with `up` pointing down or sideways: the top is no slab top, nothing moves.
+  const Scene s = slab();
+  for (const Eigen::Vector3d& up : {Eigen::Vector3d(0, 0, -1), Eigen::Vector3d(1, 0, 0)}) {
+    SegmentationParams prm = SegmentationParams::fused_scene();
+    prm.up = up;
+    const Segmentation seg = segment_scene(s, prm);
+    const std::int32_t front = majority_segment(s, seg, front_middle);
+    EXPECT_GT(front_share_in(s, seg, front, 0.72f, 0.735f), 0.9) << up.transpose();
+  }
+}
+
+TEST(VoxelSlabEdge, NotUnderANarrowTop) {
+  // A top 6 cm deep (a backrest's top face, a board's edge) is a narrow face itself, not a slab's
+  // top: it reaches fewer than 6 voxels from the crease, and the front keeps its band.
+  const Scene s = slab(12);
+  const Segmentation seg = segment_scene(s, SegmentationParams::fused_scene());
+  check_coverage(s, seg);
+  const std::int32_t front = majority_segment(s, seg, front_middle);
+  EXPECT_GT(front_share_in(s, seg, front, 0.72f, 0.735f), 0.9);
+}
+
+TEST(VoxelSlabEdge, NotUnderATopInFrontOfIt) {
+  // A wall (x = 0, z in [0.3, 1.2]) with a table top against it (z = 0.75, x in [0.01, 0.6]):
+  // the wall goes on below the top, but the top lies in front of the wall, not behind it, so
+  // the wall just below the top is no edge of the top.
+  Scene s;
+  s.sensor_origin = Eigen::Vector3d(1.6, 0.6, 1.5);
+  std::uint64_t k = 0;
+  for (int j = 0; j < 240; ++j) {
+    const float y = 0.0025f + 0.005f * static_cast<float>(j);
+    for (int i = 0; i < 180; ++i, ++k)
+      s.xyz.emplace_back(noise(k, 0.001f), y, 0.3025f + 0.005f * static_cast<float>(i));
+    for (int i = 0; i < 118; ++i, ++k)
+      s.xyz.emplace_back(0.0125f + 0.005f * static_cast<float>(i), y, 0.75f + noise(k, 0.001f));
+  }
+  s.rgb.assign(s.size(), Rgb{150, 150, 150});
+  SegmentationParams prm = SegmentationParams::fused_scene();
+  const Segmentation seg = segment_scene(s, prm);
+  check_coverage(s, seg);
+  auto wall_below = [](const Eigen::Vector3f& x) {
+    return x.x() < 0.002f && x.z() >= 0.72f && x.z() < 0.735f;
+  };
+  const auto wall = majority_segment(
+      s, seg, [](const Eigen::Vector3f& x) { return x.x() < 0.002f && x.z() < 0.6f; });
+  const auto top = majority_segment(
+      s, seg, [](const Eigen::Vector3f& x) { return x.z() > 0.745f && x.x() > 0.2f; });
+  ASSERT_NE(wall, top);
+  int in = 0, total = 0;
+  for (std::size_t p = 0; p < s.size(); ++p)
+    if (wall_below(s.xyz[p])) {
+      ++total;
+      in += seg.segment[p] == wall ? 1 : 0;
+    }
+  EXPECT_GT(static_cast<double>(in) / total, 0.9);
+}
+
+TEST(VoxelSlabEdge, BadParameters) {
+  expect_rejected(slab(), &SegmentationParams::voxel_slab_edge, {-0.01, 0.2});
+  for (const Eigen::Vector3d& up :
+       {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0, std::nan(""), 1)}) {
+    SegmentationParams prm = SegmentationParams::fused_scene();
+    prm.up = up;
+    EXPECT_THROW(segment_scene(slab(), prm), InvalidArgument);
+  }
 }
 
 }  // namespace
