@@ -1,11 +1,12 @@
-// `scenelab segment SCENE --out SCENE [--json] [--method auto|points|voxels]`: region-growing
-// segmentation and the segment graph of a scene bundle or a plain PCD/PLY file; writes the scene
-// with a segment id per point (a bundle, or a PCD when --out ends in .pcd) and reports points,
-// segments, edges and seconds.
+// `scenelab segment SCENE --out SCENE [--json] [--method auto|points|voxels] [--up X Y Z]`:
+// region-growing segmentation and the segment graph of a scene bundle or a plain PCD/PLY file;
+// writes the scene with a segment id per point (a bundle, or a PCD when --out ends in .pcd) and
+// reports points, segments, edges and seconds.
 #include <chrono>
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <vector>
 
 #include "command.hpp"
 #include "scenelab/core/error.hpp"
@@ -31,6 +32,8 @@ struct SegmentOptions {
   std::string method = "auto";  // auto | points | voxels
   double voxel_size = SegmentationParams{}.voxel_size;
   int voxel_min_segment_size = SegmentationParams{}.voxel_min_segment_size;
+  double voxel_slab_edge = SegmentationParams{}.voxel_slab_edge;
+  std::vector<double> up{0.0, 0.0, 1.0};
 };
 
 GrowthMethod parse_method(const std::string& m) {
@@ -62,6 +65,8 @@ void run(const SegmentOptions& o) {
   params.method = method;
   params.voxel_size = o.voxel_size;
   params.voxel_min_segment_size = o.voxel_min_segment_size;
+  params.voxel_slab_edge = o.voxel_slab_edge;
+  params.up = Eigen::Vector3d(o.up[0], o.up[1], o.up[2]);
   SegmentGraphParams graph_params;
   graph_params.context_range =
       o.context_range > 0.0 ? o.context_range : default_context_range(scene.kind);
@@ -125,6 +130,13 @@ const Registration kSegment{
       cmd->add_option("--voxel-size", o->voxel_size, "metres (voxels method)");
       cmd->add_option("--voxel-min-segment-size", o->voxel_min_segment_size,
                       "points (voxels method)");
+      cmd->add_option("--slab-edge", o->voxel_slab_edge,
+                      "metres: a top's edge face within this below an up-facing top joins it "
+                      "(voxels method; 0: off)");
+      cmd->add_option("--up", o->up,
+                      "X Y Z: the world's up direction (default 0 0 1; an upright camera's "
+                      "optical frame: 0 -1 0)")
+          ->expected(3);
       cmd->callback([o] { run(*o); });
     }};
 

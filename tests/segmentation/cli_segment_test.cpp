@@ -7,6 +7,8 @@
 #include <cstdlib>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <string>
+#include <utility>
 
 #include "io/test_util.hpp"
 #include "scenelab/io/point_cloud.hpp"
@@ -111,6 +113,32 @@ TEST(CliSegment, MethodChoice) {
   r = run_cli("segment " + in + " --out '" + (dir.path() / "c").string() + "' --method planes");
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("--method"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir.path() / "c"));
+}
+
+TEST(CliSegment, UpAndSlabEdge) {
+  test::TempDir dir;
+  Scene s = testing::fused_room(2, 160, 120, 0.001);
+  s.label.clear();
+  write_scene_bundle(s, dir.path() / "fused");
+  const std::string in = "'" + (dir.path() / "fused").string() + "'";
+  const std::string opts = "' --json --voxel-size 0.04 --voxel-min-segment-size 30";
+  CliResult r = run_cli("segment " + in + " --out '" + (dir.path() / "a").string() + opts +
+                        " --up 0 -1 0 --slab-edge 0");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_GT(nlohmann::json::parse(r.out)["segments"].get<int>(), 1);
+  // A zero up vector and a slab edge out of range are one-line errors naming the parameter.
+  for (const auto& [bad, name] : {std::pair<std::string, std::string>{" --up 0 0 0", "up"},
+                                  {" --slab-edge 0.5", "voxel_slab_edge"}}) {
+    r = run_cli("segment " + in + " --out '" + (dir.path() / "b").string() + opts + bad);
+    EXPECT_EQ(r.code, 1) << bad;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_NE(r.err.find(name), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir.path() / "b"));
+  }
+  // --up takes three numbers.
+  r = run_cli("segment " + in + " --out '" + (dir.path() / "c").string() + opts + " --up 0 1");
+  EXPECT_NE(r.code, 0);
   EXPECT_FALSE(fs::exists(dir.path() / "c"));
 }
 
