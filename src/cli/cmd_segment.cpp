@@ -1,4 +1,5 @@
-// `scenelab segment SCENE --out SCENE [--json] [--method auto|points|voxels] [--up X Y Z]`:
+// `scenelab segment SCENE --out SCENE [--json] [--method auto|points|voxels] [--slab-edge M]
+// [--up X Y Z]`:
 // region-growing segmentation and the segment graph of a scene bundle or a plain PCD/PLY file;
 // writes the scene with a segment id per point (a bundle, or a PCD when --out ends in .pcd) and
 // reports points, segments, edges and seconds.
@@ -134,8 +135,8 @@ const Registration kSegment{
                       "metres: a top's edge face within this below an up-facing top joins it "
                       "(voxels method; 0: off)");
       cmd->add_option("--up", o->up,
-                      "X Y Z: the world's up direction (default 0 0 1; an upright camera's "
-                      "optical frame: 0 -1 0)")
+                      "X Y Z: the world's up direction, used by the slab edges only (voxels "
+                      "method; default 0 0 1; an upright camera's optical frame: 0 -1 0)")
           ->expected(3);
       cmd->callback([o] { run(*o); });
     }};

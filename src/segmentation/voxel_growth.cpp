@@ -14,6 +14,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <tuple>
 #include <unordered_map>
 
 #include "absorb_rounds.hpp"
@@ -1474,13 +1475,18 @@ void settle_small_segments(const Voxels& vx, const SegmentationParams& params, c
 /// a seat, a shelf board), the top's own edge face (a few centimetres tall, flush with or a few
 /// millimetres proud of the face below) is grown into the segment below it, whose normals it
 /// shares. For each pair of adjacent segments R (its plane at least 60 degrees from up) and T
-/// with at least kMinPairs voxel pairs of border, both are looked at near the border only (their
-/// voxels within kLocalHops hops of it): T's local plane must face up (within 25 degrees), R's
-/// local voxels must lie below it and T's behind R's local plane (a convex crease). Then R's
-/// voxels within w = voxel_slab_edge below T's local plane (and at most half a voxel above it),
-/// reached from the border within ceil(w / voxel_size) + 1 hops through such voxels, are claimed
-/// by T. Claims are made on the labels as they are and then applied; a voxel claimed by two tops
-/// goes to the nearer plane; a top takes at most kMaxShare times its own points in all.
+/// with at least kMinPairs voxel pairs of border, both are looked at near the border only: R's
+/// voxels within kLocalHops hops of it, T's within enough hops to reach kTopDepth. R's local
+/// plane must be at least 60 degrees from up, T's local plane must face up (within 25 degrees)
+/// and T must reach at least kTopDepth behind R's local plane (a narrow face, such as a
+/// backrest's top, is no slab's top); the crease must be convex (the mean of R's local voxels
+/// below T's local plane, the mean of T's behind R's). Then R's voxels within w =
+/// voxel_slab_edge below T's local plane (and at most half a voxel above it), reached from the
+/// border through such voxels (the border voxels and ceil(w / voxel_size) more layers), are
+/// claimed by T. Claims are made on the labels as they are; a voxel claimed by two tops goes to
+/// the nearer plane; an R whose claimed voxels hold more than kMaxOfSide of its points keeps
+/// them all (it is a narrow face itself), and a top whose claims then exceed kMaxShare times
+/// its own points takes none. Then they are applied.
 void move_slab_edges(const Voxels& vx, const SegmentationParams& params,
                      const Eigen::Vector3f& origin, std::vector<std::int32_t>& label,
                      int num_ranks) {
@@ -1488,14 +1494,15 @@ void move_slab_edges(const Voxels& vx, const SegmentationParams& params,
   constexpr double kSideCos = 0.5;        // R's plane at least 60 degrees from up
   constexpr std::uint32_t kMinPairs = 5;  // border voxel pairs of a crease
   constexpr int kLocalHops = 4;
-  constexpr int kTopHops = 6;  // T reaches this many hops from the border (9 cm)
+  constexpr double kTopDepth = 0.075;  // metres: T reaches this far behind R's plane
   constexpr double kMinLocalVoxels = 10.0;
-  constexpr double kMaxShare = 3.0;    // a top takes at most 3 times its own points in all
-  constexpr double kMaxOfSide = 0.25;  // a band is at most a quarter of R's points
+  constexpr double kMaxShare = 3.0;    // a top claiming more than 3 times its points takes none
+  constexpr double kMaxOfSide = 0.25;  // R losing more than a quarter of its points loses none
   const std::size_t nv = vx.size();
   const std::size_t nr = static_cast<std::size_t>(num_ranks);
   const double w = params.voxel_slab_edge;
-  const double above = 0.5 * params.voxel_size;
+  const double vs = params.voxel_size;
+  const double above = 0.5 * vs;
   const Eigen::Vector3d up = params.up.normalized();
   auto pos = [&](std::uint32_t c) {
     return Eigen::Vector3d((vx.centroid[c] - origin).cast<double>());
@@ -1511,40 +1518,41 @@ void move_slab_edges(const Voxels& vx, const SegmentationParams& params,
   std::vector<char> side(nr, 0);
   for (std::size_t r = 0; r < nr; ++r)
     side[r] = sums[r].m >= 3.0 && std::abs(sums[r].fit().normal.dot(up)) <= kSideCos;
-  // Border pairs from a side segment R to any other segment T.
-  std::unordered_map<std::uint64_t, std::uint32_t> pairs;
-  auto key = [](std::int32_t a, std::int32_t b) {
-    return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) |
-           static_cast<std::uint32_t>(b);
+  // Borders from a side segment R to any other segment T: voxel pairs and the voxels on each side.
+  struct Border {
+    std::int32_t r = kNone, t = kNone;
+    std::uint32_t pairs = 0;
+    std::vector<std::uint32_t> r_side, t_side;
   };
+  std::vector<Border> borders;
+  std::unordered_map<std::uint64_t, std::uint32_t> index;
   for (std::size_t c = 0; c < nv; ++c) {
     const std::int32_t a = label[c];
     if (a == kNone || !side[static_cast<std::size_t>(a)]) continue;
     for (std::uint32_t k = vx.nb_begin[c]; k < vx.nb_begin[c + 1]; ++k) {
-      const std::int32_t b = label[vx.nb[k]];
-      if (b != kNone && b != a) ++pairs[key(a, b)];
+      const std::uint32_t e = vx.nb[k];
+      const std::int32_t b = label[e];
+      if (b == kNone || b == a) continue;
+      const std::uint64_t key = (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) |
+                                static_cast<std::uint32_t>(b);
+      const auto [it, fresh] = index.try_emplace(key, static_cast<std::uint32_t>(borders.size()));
+      if (fresh) borders.push_back(Border{a, b, 0, {}, {}});
+      Border& br = borders[it->second];
+      ++br.pairs;
+      if (br.r_side.empty() || br.r_side.back() != c)
+        br.r_side.push_back(static_cast<std::uint32_t>(c));
+      br.t_side.push_back(e);
     }
   }
-  std::vector<std::pair<std::int32_t, std::int32_t>> cand;
-  for (const auto& [k, n] : pairs)
-    if (n >= kMinPairs)
-      cand.emplace_back(static_cast<std::int32_t>(k >> 32),
-                        static_cast<std::int32_t>(k & 0xffffffffu));
-  if (cand.empty()) return;
-  std::sort(cand.begin(), cand.end());
-  // Voxels of each R.
-  std::vector<std::vector<std::uint32_t>> members(nr);
-  {
-    std::vector<char> wanted(nr, 0);
-    for (const auto& rt : cand) wanted[static_cast<std::size_t>(rt.first)] = 1;
-    for (std::size_t c = 0; c < nv; ++c)
-      if (label[c] != kNone && wanted[static_cast<std::size_t>(label[c])])
-        members[static_cast<std::size_t>(label[c])].push_back(static_cast<std::uint32_t>(c));
-  }
+  index.clear();
+  // In (R, T) order, so that the claims do not depend on the order borders were met in.
+  std::erase_if(borders, [&](const Border& br) { return br.pairs < kMinPairs; });
+  std::sort(borders.begin(), borders.end(), [](const Border& x, const Border& y) {
+    return std::tie(x.r, x.t) < std::tie(y.r, y.t);
+  });
   std::vector<int> depth(nv, -1);
-  int reached = 0;  // the largest hop count of the last search
-  // Breadth-first search within segment `own` from `seeds`, at most `hops` hops, through voxels
-  // that pass `keep`; returns the voxels reached (depth is reset afterwards).
+  // Breadth-first search within segment `own` from `seeds` (layer 1) out to layer `hops`, through
+  // voxels that pass `keep`; returns the voxels reached (depth is reset afterwards).
   auto search = [&](std::vector<std::uint32_t> queue, std::int32_t own, int hops, auto&& keep) {
     for (std::uint32_t c : queue) depth[c] = 1;
     for (std::size_t q = 0; q < queue.size(); ++q) {
@@ -1557,47 +1565,36 @@ void move_slab_edges(const Voxels& vx, const SegmentationParams& params,
         queue.push_back(e);
       }
     }
-    reached = 0;
-    for (std::uint32_t c : queue) {
-      reached = std::max(reached, depth[c]);
-      depth[c] = -1;
-    }
+    for (std::uint32_t c : queue) depth[c] = -1;
     return queue;
   };
   auto all = [](std::uint32_t) { return true; };
-  const int hops = static_cast<int>(std::ceil(w / params.voxel_size)) + 1;
+  const int hops = static_cast<int>(std::ceil(w / vs - 1e-9)) + 1;
+  const int top_hops = static_cast<int>(std::ceil(kTopDepth / vs - 1e-9)) + 1;
   std::vector<std::int32_t> claim(nv, kNone);
   std::vector<float> claim_h(nv, 0.0f);
-  std::vector<std::uint32_t> seeds_r, seeds_t;
-  std::vector<char> mark(nv, 0);
-  for (const auto& [r, t] : cand) {
-    // The two sides of the border.
-    seeds_r.clear();
-    seeds_t.clear();
-    for (std::uint32_t c : members[static_cast<std::size_t>(r)]) {
-      bool next_to_t = false;
-      for (std::uint32_t k = vx.nb_begin[c]; k < vx.nb_begin[c + 1]; ++k) {
-        const std::uint32_t e = vx.nb[k];
-        if (label[e] != t) continue;
-        next_to_t = true;
-        if (!mark[e]) {
-          mark[e] = 1;
-          seeds_t.push_back(e);
-        }
-      }
-      if (next_to_t) seeds_r.push_back(c);
-    }
-    for (std::uint32_t e : seeds_t) mark[e] = 0;
-    PlaneSums lt, lr;
-    for (std::uint32_t c : search(seeds_t, t, kTopHops, all))
-      lt.add(pos(c), vx.normal[c].cast<double>());
-    if (reached < kTopHops) continue;  // T is a narrow face itself, not a slab's top
+  for (Border& br : borders) {
+    const std::int32_t r = br.r, t = br.t;
+    std::vector<std::uint32_t>& seeds_r = br.r_side;
+    std::vector<std::uint32_t>& seeds_t = br.t_side;
+    std::sort(seeds_t.begin(), seeds_t.end());
+    seeds_t.erase(std::unique(seeds_t.begin(), seeds_t.end()), seeds_t.end());
+    PlaneSums lr;
     for (std::uint32_t c : search(seeds_r, r, kLocalHops, all))
       lr.add(pos(c), vx.normal[c].cast<double>());
-    if (lt.m < kMinLocalVoxels || lr.m < kMinLocalVoxels) continue;
-    const PlaneFit pt = lt.fit(), pr = lr.fit();
-    if (pt.normal.dot(up) < kUpCos || std::abs(pr.normal.dot(up)) > kSideCos) continue;
-    // Convex: R's local voxels below T's plane, T's behind R's.
+    if (lr.m < kMinLocalVoxels) continue;
+    const PlaneFit pr = lr.fit();
+    if (std::abs(pr.normal.dot(up)) > kSideCos) continue;
+    PlaneSums lt;
+    double reach = 0.0;  // how far T's local voxels go behind R's plane
+    for (std::uint32_t c : search(seeds_t, t, top_hops, all)) {
+      lt.add(pos(c), vx.normal[c].cast<double>());
+      reach = std::max(reach, pr.normal.dot(pr.mean - pos(c)));
+    }
+    if (lt.m < kMinLocalVoxels || reach < kTopDepth) continue;
+    const PlaneFit pt = lt.fit();
+    if (pt.normal.dot(up) < kUpCos) continue;
+    // Convex: the mean of R's local voxels below T's plane, the mean of T's behind R's.
     if (pt.normal.dot(pr.mean - pt.mean) >= 0.0 || pr.normal.dot(pt.mean - pr.mean) >= 0.0)
       continue;
     auto height = [&](std::uint32_t c) { return pt.normal.dot(pos(c) - pt.mean); };
@@ -1608,19 +1605,23 @@ void move_slab_edges(const Voxels& vx, const SegmentationParams& params,
     std::vector<std::uint32_t> start;
     for (std::uint32_t c : seeds_r)
       if (in_band(c)) start.push_back(c);
-    const std::vector<std::uint32_t> band = search(start, r, hops, in_band);
-    std::int64_t band_points = 0;
-    for (std::uint32_t c : band) band_points += vx.count[c];
-    if (static_cast<double>(band_points) >
-        kMaxOfSide * static_cast<double>(points[static_cast<std::size_t>(r)]))
-      continue;  // not a strip along R's edge: R is a narrow face itself
-    for (std::uint32_t c : band) {
+    for (std::uint32_t c : search(start, r, hops, in_band)) {
       const auto h = static_cast<float>(std::abs(height(c)));
       if (claim[c] == kNone || h < claim_h[c]) {
         claim[c] = t;
         claim_h[c] = h;
       }
     }
+  }
+  // An R that would lose more than kMaxOfSide of its points is a narrow face itself.
+  std::vector<std::int64_t> lost(nr, 0);
+  for (std::size_t c = 0; c < nv; ++c)
+    if (claim[c] != kNone) lost[static_cast<std::size_t>(label[c])] += vx.count[c];
+  for (std::size_t c = 0; c < nv; ++c) {
+    const auto r = static_cast<std::size_t>(label[c]);
+    if (claim[c] != kNone &&
+        static_cast<double>(lost[r]) > kMaxOfSide * static_cast<double>(points[r]))
+      claim[c] = kNone;
   }
   std::vector<std::int64_t> taken(nr, 0);
   for (std::size_t c = 0; c < nv; ++c)

@@ -128,8 +128,9 @@ TEST(CliSegment, UpAndSlabEdge) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_GT(nlohmann::json::parse(r.out)["segments"].get<int>(), 1);
   // A zero up vector and a slab edge out of range are one-line errors naming the parameter.
-  for (const auto& [bad, name] : {std::pair<std::string, std::string>{" --up 0 0 0", "up"},
-                                  {" --slab-edge 0.5", "voxel_slab_edge"}}) {
+  for (const auto& [bad, name] :
+       {std::pair<std::string, std::string>{" --up 0 0 0", "SegmentationParams::up"},
+        {" --slab-edge 0.5", "voxel_slab_edge"}}) {
     r = run_cli("segment " + in + " --out '" + (dir.path() / "b").string() + opts + bad);
     EXPECT_EQ(r.code, 1) << bad;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;

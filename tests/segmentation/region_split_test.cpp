@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdint>
 #include <initializer_list>
+#include <utility>
 #include <vector>
 
 #include "check_coverage.hpp"
@@ -258,10 +259,11 @@ TEST(VoxelRegionSplitCut, BadParameter) {
 // front (another part of the object, the same colour): next to the crease the voxel normals tilt
 // towards the top, so that band is split from the rest of the front.
 
-/// The slab: top (z = 0.75, y in [0, depth], 0.6 m unless given) and front (y = 0, z in
-/// [0.35, 0.75]), points every 5 mm, noise of +-1 mm along each face's normal, seen from
-/// (0.6, -1.6, 1.8).
-Scene slab(int top_rows = 120) {
+/// The slab: top (z = 0.75, y in [0, 0.005 top_rows]: 0.6 m unless given) and front (y = 0, z in
+/// [0.75 - 0.005 front_rows, 0.75]: [0.35, 0.75] unless given, x in [front_x0, front_x1]: the
+/// whole width unless given), points every 5 mm,
+/// noise of +-1 mm along each face's normal, seen from (0.6, -1.6, 1.8).
+Scene slab(int top_rows = 120, float front_x0 = 0.0f, float front_x1 = 1.2f, int front_rows = 80) {
   Scene s;
   s.sensor_origin = Eigen::Vector3d(0.6, -1.6, 1.8);
   std::uint64_t k = 0;
@@ -269,7 +271,8 @@ Scene slab(int top_rows = 120) {
     const float x = 0.0025f + 0.005f * static_cast<float>(i);
     for (int j = 0; j < top_rows; ++j, ++k)
       s.xyz.emplace_back(x, 0.0025f + 0.005f * static_cast<float>(j), 0.75f + noise(k, 0.001f));
-    for (int j = 0; j < 80; ++j, ++k)
+    if (x < front_x0 || x > front_x1) continue;
+    for (int j = 0; j < front_rows; ++j, ++k)
       s.xyz.emplace_back(x, noise(k, 0.001f), 0.7475f - 0.005f * static_cast<float>(j));
   }
   s.rgb.assign(s.size(), Rgb{140, 110, 80});
@@ -436,18 +439,53 @@ TEST(VoxelSlabEdge, OnlyUnderFacesThatLookUp) {
     prm.up = up;
     const Segmentation seg = segment_scene(s, prm);
     const std::int32_t front = majority_segment(s, seg, front_middle);
+    ASSERT_NE(majority_segment(s, seg, top_middle), front);
     EXPECT_GT(front_share_in(s, seg, front, 0.72f, 0.735f), 0.9) << up.transpose();
   }
+  // The slab in an upright camera's optical frame (world (x, y, z) -> (x, -z, y)) with up = -y:
+  // the band joins the top as in the world frame.
+  Scene cam = s;
+  auto to_camera = [](const Eigen::Vector3f& x) { return Eigen::Vector3f(x.x(), -x.z(), x.y()); };
+  for (Eigen::Vector3f& x : cam.xyz) x = to_camera(x);
+  cam.sensor_origin = Eigen::Vector3d(0.6, -1.8, -1.6);
+  SegmentationParams prm = SegmentationParams::fused_scene();
+  prm.up = Eigen::Vector3d(0, -1, 0);
+  const Segmentation seg = segment_scene(cam, prm);
+  // Select by the world coordinates (the points are in the same order).
+  const std::int32_t top = majority_segment(s, seg, top_middle);
+  ASSERT_NE(top, majority_segment(s, seg, front_middle));
+  EXPECT_GT(front_share_in(s, seg, top, 0.725f, 0.75f), 0.9);
 }
 
 TEST(VoxelSlabEdge, NotUnderANarrowTop) {
   // A top 6 cm deep (a backrest's top face, a board's edge) is a narrow face itself, not a slab's
   // top: it reaches fewer than 6 voxels from the crease, and the front keeps its band.
-  const Scene s = slab(12);
+  // Also when the front spans only the middle of the top's length, so that a search within the
+  // top can run along it beyond the front's ends (it must reach 7.5 cm behind the front's plane).
+  for (const auto& [x0, x1] : {std::pair{0.0f, 1.2f}, std::pair{0.45f, 0.75f}}) {
+    const Scene s = slab(12, x0, x1);
+    const Segmentation seg = segment_scene(s, SegmentationParams::fused_scene());
+    check_coverage(s, seg);
+    const std::int32_t front = majority_segment(s, seg, front_middle);
+    const auto top = majority_segment(s, seg, [](const Eigen::Vector3f& x) {
+      return x.z() > 0.745f && x.y() > 0.035f && x.x() > 0.5f && x.x() < 0.7f;  // its far half
+    });
+    ASSERT_NE(top, front) << x0;
+    EXPECT_GT(front_share_in(s, seg, front, 0.72f, 0.735f), 0.9) << x0;
+  }
+}
+
+TEST(VoxelSlabEdge, NotFromAFaceThatIsANarrowBandItself) {
+  // A front only 6 cm tall (the top's edge as a segment of its own, a drawer's rail): its band
+  // would be half of it, more than a quarter, so it keeps all of it.
+  const Scene s = slab(120, 0.0f, 1.2f, 12);
   const Segmentation seg = segment_scene(s, SegmentationParams::fused_scene());
   check_coverage(s, seg);
-  const std::int32_t front = majority_segment(s, seg, front_middle);
-  EXPECT_GT(front_share_in(s, seg, front, 0.72f, 0.735f), 0.9);
+  const std::int32_t top = majority_segment(s, seg, top_middle);
+  const std::int32_t front = majority_segment(
+      s, seg, [](const Eigen::Vector3f& x) { return x.y() < 0.002f && x.z() < 0.71f; });
+  ASSERT_NE(top, front);
+  EXPECT_GT(front_share_in(s, seg, front, 0.715f, 0.735f), 0.9);
 }
 
 TEST(VoxelSlabEdge, NotUnderATopInFrontOfIt) {

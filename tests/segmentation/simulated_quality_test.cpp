@@ -131,11 +131,12 @@ TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
       ++scenes;
       if (custom) continue;
       // Regression floors, per scene 0.01 below the measured pure-point share (session 8, with
-      // the slab edges: office 0.972, 0.966, 0.973; home 0.942, 0.958, 0.924: target 0.95) and
-      // UE (<= 0.047); segment counts measured 47-138 (target 30-120; home 1 is above it). With
-      // the tilt band (SCENELAB_SIM_SPLIT_TILT=8, off by default) more segments: docs/results.md.
+      // the slab edges: office 0.972, 0.966, 0.973; home 0.943, 0.958, 0.924: target 0.95;
+      // session 6 office 0.970, 0.968, 0.974, home 0.928, 0.954, 0.897) and UE (<= 0.047);
+      // segment counts measured 47-138 (target 30-120; home 1 is above it). With the tilt band
+      // (SCENELAB_SIM_SPLIT_TILT=8, off by default) more segments: docs/results.md.
       const bool office = std::string(kind) == "office";
-      const double measured[2][3] = {{0.972, 0.966, 0.973}, {0.942, 0.958, 0.924}};
+      const double measured[2][3] = {{0.972, 0.966, 0.973}, {0.943, 0.958, 0.924}};
       EXPECT_GE(q.pure_point_fraction, measured[office ? 0 : 1][seed - 1] - 0.01)
           << kind << " seed " << seed;
       EXPECT_LT(q.under_segmentation_error, 0.055) << kind << " seed " << seed;
@@ -145,8 +146,8 @@ TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
   std::cout << "mean pure-point share " << sum_pure / scenes << ", pooled over the scenes' points "
             << pooled_pure / pooled_points << "\n";
   if (!custom) {
-    EXPECT_GE(sum_pure / scenes, 0.951);  // measured 0.9561 (session 8; session 6: 0.9483)
-    EXPECT_GE(pooled_pure / pooled_points, 0.951);  // measured 0.9561 (target 0.95)
+    EXPECT_GE(sum_pure / scenes, 0.951);  // measured 0.9563 (session 8; session 6: 0.9483)
+    EXPECT_GE(pooled_pure / pooled_points, 0.951);  // measured 0.9563 (target 0.95)
   }
 }
 

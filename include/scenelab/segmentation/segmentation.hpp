@@ -266,13 +266,13 @@ struct SegmentationParams {
   /// face (a table top's or a seat's, a few centimetres tall, flush with or a few millimetres proud
   /// of the drawer fronts or leg panel below it) shares their normals and is grown with them. So
   /// along a convex crease between a segment T whose plane near the crease faces up (within 25
-  /// degrees of `up`) and reaches at least 6 voxels (9 cm) away from it, and an adjacent segment R
-  /// whose plane is at least 60 degrees from up, R's voxels that lie within this distance below
-  /// T's local plane (at most half a voxel above it), reached from the crease within
-  /// ceil(this / voxel_size) + 1 hops, join T, unless they are more than a quarter of R (R is then a
-  /// narrow face itself); a top takes at most three times its own points in all. Tuned on the
-  /// tuning scenes (0.03 m; 0.045 was worse) and confirmed once on the held-out ones, where no scene
-  /// lost (docs/segmentation.md, step 6). In [0, 0.2).
+  /// degrees of `up`) and reaches at least 7.5 cm behind the other's plane, and an adjacent segment
+  /// R whose plane is at least 60 degrees from up, R's voxels that lie within this distance below
+  /// T's local plane (at most half a voxel above it), reached from the crease through such voxels,
+  /// join T; an R that would lose more than a quarter of its points loses none (it is a narrow
+  /// face itself), and a top whose claims exceed three times its own points takes none. Tuned on
+  /// the tuning scenes (0.03 m; 0.045 was worse) and confirmed on the held-out ones, where no
+  /// scene lost (docs/segmentation.md, step 6). In [0, 0.2).
   double voxel_slab_edge = 0.03;
   /// The world's up direction (voxel_slab_edge): +z, as in the simulator, the Cornell scenes and
   /// the usual robot map frame (REP 103). Set it for clouds in a camera frame (-y for an upright
