@@ -89,12 +89,17 @@ TEST(CliSegment, BundleInBundleOut) {
   EXPECT_NE(bad.code, 0);
 }
 
-TEST(CliSegment, MethodChoice) {
-  test::TempDir dir;
+/// A fused two-view room without labels as a scene bundle in `dir`; its path, quoted.
+std::string write_fused_room(const test::TempDir& dir) {
   Scene s = testing::fused_room(2, 160, 120, 0.001);
   s.label.clear();
   write_scene_bundle(s, dir.path() / "fused");
-  const std::string in = "'" + (dir.path() / "fused").string() + "'";
+  return "'" + (dir.path() / "fused").string() + "'";
+}
+
+TEST(CliSegment, MethodChoice) {
+  test::TempDir dir;
+  const std::string in = write_fused_room(dir);
   // auto: a fused two-view cloud gets the voxel method.
   CliResult r = run_cli("segment " + in + " --out '" + (dir.path() / "a").string() +
                         "' --json --voxel-size 0.04 --voxel-min-segment-size 30");
@@ -118,10 +123,7 @@ TEST(CliSegment, MethodChoice) {
 
 TEST(CliSegment, UpAndSlabEdge) {
   test::TempDir dir;
-  Scene s = testing::fused_room(2, 160, 120, 0.001);
-  s.label.clear();
-  write_scene_bundle(s, dir.path() / "fused");
-  const std::string in = "'" + (dir.path() / "fused").string() + "'";
+  const std::string in = write_fused_room(dir);
   const std::string opts = "' --json --voxel-size 0.04 --voxel-min-segment-size 30";
   CliResult r = run_cli("segment " + in + " --out '" + (dir.path() / "a").string() + opts +
                         " --up 0 -1 0 --slab-edge 0");

@@ -279,21 +279,36 @@ Scene slab(int top_rows = 120, float front_x0 = 0.0f, float front_x1 = 1.2f, int
   return s;
 }
 
-/// The share of the front's points with z in [z0, z1) that lie in the segment holding most of the
-/// front's middle (z in [0.45, 0.65)).
-double share_with_front_middle(const Scene& s, const Segmentation& seg, float z0, float z1) {
+/// The segment holding most of the points that `where` selects.
+template <class Where>
+std::int32_t majority_segment(const Scene& s, const Segmentation& seg, Where where) {
   std::vector<int> count(static_cast<std::size_t>(seg.num_segments), 0);
   for (std::size_t p = 0; p < s.size(); ++p)
-    if (s.xyz[p].y() < 0.002f && s.xyz[p].z() >= 0.45f && s.xyz[p].z() < 0.65f)
-      ++count[static_cast<std::size_t>(seg.segment[p])];
-  const auto middle = std::max_element(count.begin(), count.end()) - count.begin();
+    if (where(s.xyz[p])) ++count[static_cast<std::size_t>(seg.segment[p])];
+  return static_cast<std::int32_t>(std::max_element(count.begin(), count.end()) - count.begin());
+}
+
+/// The share of the slab front's points with z in [z0, z1) that lie in segment `id`.
+double front_share_in(const Scene& s, const Segmentation& seg, std::int32_t id, float z0,
+                      float z1) {
   int in = 0, total = 0;
   for (std::size_t p = 0; p < s.size(); ++p)
     if (s.xyz[p].y() < 0.002f && s.xyz[p].z() >= z0 && s.xyz[p].z() < z1) {
       ++total;
-      in += seg.segment[p] == middle ? 1 : 0;
+      in += seg.segment[p] == id ? 1 : 0;
     }
   return total > 0 ? static_cast<double>(in) / total : 0.0;
+}
+
+bool top_middle(const Eigen::Vector3f& x) { return x.z() > 0.745f && x.y() > 0.2f && x.y() < 0.4f; }
+bool front_middle(const Eigen::Vector3f& x) {
+  return x.y() < 0.002f && x.z() >= 0.45f && x.z() < 0.65f;
+}
+
+/// The share of the front's points with z in [z0, z1) that lie in the segment holding most of the
+/// front's middle (z in [0.45, 0.65)).
+double share_with_front_middle(const Scene& s, const Segmentation& seg, float z0, float z1) {
+  return front_share_in(s, seg, majority_segment(s, seg, front_middle), z0, z1);
 }
 
 TEST(VoxelRegionSplitTilt, BandOfTiltedNormalsUnderACreaseIsSplit) {
@@ -382,32 +397,6 @@ TEST(VoxelRegionSplitTilt, BadParameter) {
 // Slab edges (SegmentationParams::voxel_slab_edge, session 8): the slab's front top 3 cm stand for
 // the top's own edge face. Under the convex crease they are grown with the front, whose normals
 // they share; the rule gives them to the top.
-
-/// The segment holding most of the points that `where` selects, and its share of them.
-template <class Where>
-std::int32_t majority_segment(const Scene& s, const Segmentation& seg, Where where) {
-  std::vector<int> count(static_cast<std::size_t>(seg.num_segments), 0);
-  for (std::size_t p = 0; p < s.size(); ++p)
-    if (where(s.xyz[p])) ++count[static_cast<std::size_t>(seg.segment[p])];
-  return static_cast<std::int32_t>(std::max_element(count.begin(), count.end()) - count.begin());
-}
-
-/// The share of the slab front's points with z in [z0, z1) that lie in segment `id`.
-double front_share_in(const Scene& s, const Segmentation& seg, std::int32_t id, float z0,
-                      float z1) {
-  int in = 0, total = 0;
-  for (std::size_t p = 0; p < s.size(); ++p)
-    if (s.xyz[p].y() < 0.002f && s.xyz[p].z() >= z0 && s.xyz[p].z() < z1) {
-      ++total;
-      in += seg.segment[p] == id ? 1 : 0;
-    }
-  return total > 0 ? static_cast<double>(in) / total : 0.0;
-}
-
-bool top_middle(const Eigen::Vector3f& x) { return x.z() > 0.745f && x.y() > 0.2f && x.y() < 0.4f; }
-bool front_middle(const Eigen::Vector3f& x) {
-  return x.y() < 0.002f && x.z() >= 0.45f && x.z() < 0.65f;
-}
 
 TEST(VoxelSlabEdge, TopEdgeUnderAConvexCreaseJoinsTheTop) {
   const Scene s = slab();
