@@ -1476,17 +1476,18 @@ void settle_small_segments(const Voxels& vx, const SegmentationParams& params, c
 /// millimetres proud of the face below) is grown into the segment below it, whose normals it
 /// shares. For each pair of adjacent segments R (its plane at least 60 degrees from up) and T
 /// with at least kMinPairs voxel pairs of border, both are looked at near the border only: R's
-/// voxels within kLocalHops hops of it, T's within enough hops to reach kTopDepth. R's local
-/// plane must be at least 60 degrees from up, T's local plane must face up (within 25 degrees)
-/// and T must reach at least kTopDepth behind R's local plane (a narrow face, such as a
-/// backrest's top, is no slab's top); the crease must be convex (the mean of R's local voxels
-/// below T's local plane, the mean of T's behind R's). Then R's voxels within w =
-/// voxel_slab_edge below T's local plane (and at most half a voxel above it), reached from the
+/// voxels in the kLocalHops layers from it (the border voxels and 3 more), T's in enough layers
+/// to reach kTopDepth. R's local plane must be at least 60 degrees from up, T's local plane must
+/// face up (within 25 degrees) and T must reach at least kTopDepth behind R's local plane (a
+/// narrow face, such as a backrest's top, is no slab's top); the crease must be convex (the mean
+/// of R's local voxels below T's local plane, the mean of T's behind R's). Then R's voxels within
+/// w = voxel_slab_edge below T's local plane (and at most half a voxel above it), reached from the
 /// border through such voxels (the border voxels and ceil(w / voxel_size) more layers), are
 /// claimed by T. Claims are made on the labels as they are; a voxel claimed by two tops goes to
-/// the nearer plane; an R whose claimed voxels hold more than kMaxOfSide of its points keeps
-/// them all (it is a narrow face itself), and a top whose claims then exceed kMaxShare times
-/// its own points takes none. Then they are applied.
+/// the nearer plane; then, in one pass each and in this order, an R whose claimed voxels hold more
+/// than kMaxOfSide of its points keeps them all (it is a narrow face itself), and a top whose
+/// remaining claims exceed kMaxShare times its own points takes none (its voxels stay in R, also
+/// those that a second top claimed less closely). Then they are applied.
 void move_slab_edges(const Voxels& vx, const SegmentationParams& params,
                      const Eigen::Vector3f& origin, std::vector<std::int32_t>& label,
                      int num_ranks) {
@@ -1503,7 +1504,7 @@ void move_slab_edges(const Voxels& vx, const SegmentationParams& params,
   const double w = params.voxel_slab_edge;
   const double vs = params.voxel_size;
   const double above = 0.5 * vs;
-  const Eigen::Vector3d up = params.up.normalized();
+  const Eigen::Vector3d up = params.up.stableNormalized();
   auto pos = [&](std::uint32_t c) {
     return Eigen::Vector3d((vx.centroid[c] - origin).cast<double>());
   };

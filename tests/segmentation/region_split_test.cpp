@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdint>
 #include <initializer_list>
+#include <limits>
 #include <utility>
 #include <vector>
 
@@ -431,8 +432,12 @@ TEST(VoxelSlabEdge, OnlyUnderFacesThatLookUp) {
     ASSERT_NE(majority_segment(s, seg, top_middle), front);
     EXPECT_GT(front_share_in(s, seg, front, 0.72f, 0.735f), 0.9) << up.transpose();
   }
+}
+
+TEST(VoxelSlabEdge, UpInACameraFrame) {
   // The slab in an upright camera's optical frame (world (x, y, z) -> (x, -z, y)) with up = -y:
-  // the band joins the top as in the world frame.
+  // the band joins the top and the rest of the front stays whole, as in the world frame.
+  const Scene s = slab();
   Scene cam = s;
   auto to_camera = [](const Eigen::Vector3f& x) { return Eigen::Vector3f(x.x(), -x.z(), x.y()); };
   for (Eigen::Vector3f& x : cam.xyz) x = to_camera(x);
@@ -440,15 +445,20 @@ TEST(VoxelSlabEdge, OnlyUnderFacesThatLookUp) {
   SegmentationParams prm = SegmentationParams::fused_scene();
   prm.up = Eigen::Vector3d(0, -1, 0);
   const Segmentation seg = segment_scene(cam, prm);
+  check_coverage(cam, seg);
   // Select by the world coordinates (the points are in the same order).
   const std::int32_t top = majority_segment(s, seg, top_middle);
-  ASSERT_NE(top, majority_segment(s, seg, front_middle));
+  const std::int32_t front = majority_segment(s, seg, front_middle);
+  ASSERT_NE(top, front);
+  EXPECT_GT(front_share_in(s, seg, top, 0.72f, 0.735f), 0.9);
   EXPECT_GT(front_share_in(s, seg, top, 0.725f, 0.75f), 0.9);
+  EXPECT_GT(front_share_in(s, seg, front, 0.36f, 0.70f), 0.98);
+  EXPECT_EQ(seg.num_segments, 2);
 }
 
 TEST(VoxelSlabEdge, NotUnderANarrowTop) {
   // A top 6 cm deep (a backrest's top face, a board's edge) is a narrow face itself, not a slab's
-  // top: it reaches fewer than 6 voxels from the crease, and the front keeps its band.
+  // top: it reaches less than 7.5 cm behind the front's plane, and the front keeps its band.
   // Also when the front spans only the middle of the top's length, so that a search within the
   // top can run along it beyond the front's ends (it must reach 7.5 cm behind the front's plane).
   for (const auto& [x0, x1] : {std::pair{0.0f, 1.2f}, std::pair{0.45f, 0.75f}}) {
@@ -475,6 +485,30 @@ TEST(VoxelSlabEdge, NotFromAFaceThatIsANarrowBandItself) {
       s, seg, [](const Eigen::Vector3f& x) { return x.y() < 0.002f && x.z() < 0.71f; });
   ASSERT_NE(top, front);
   EXPECT_GT(front_share_in(s, seg, front, 0.715f, 0.735f), 0.9);
+}
+
+TEST(VoxelSlabEdge, RsQuarterCountsOverAllItsTops) {
+  // A front 10 cm tall under a top made of two halves of different colours (two segments): each
+  // half's band is about 15% of the front, both together about 30%, more than a quarter, so the
+  // front keeps both (with the quarter counted per top it would lose both).
+  Scene s = slab(120, 0.0f, 1.2f, 20);
+  for (std::size_t p = 0; p < s.size(); ++p)
+    if (s.xyz[p].z() > 0.749f && s.xyz[p].y() > 0.002f && s.xyz[p].x() > 0.6f)
+      s.rgb[p] = Rgb{80, 110, 140};
+  const Segmentation seg = segment_deterministically(s, SegmentationParams::fused_scene());
+  check_coverage(s, seg);
+  const std::int32_t left = majority_segment(s, seg, [](const Eigen::Vector3f& x) {
+    return x.z() > 0.745f && x.y() > 0.2f && x.x() < 0.5f;
+  });
+  const std::int32_t right = majority_segment(s, seg, [](const Eigen::Vector3f& x) {
+    return x.z() > 0.745f && x.y() > 0.2f && x.x() > 0.7f;
+  });
+  const std::int32_t front = majority_segment(
+      s, seg, [](const Eigen::Vector3f& x) { return x.y() < 0.002f && x.z() < 0.7f; });
+  ASSERT_NE(left, right);
+  ASSERT_NE(left, front);
+  ASSERT_NE(right, front);
+  EXPECT_GT(front_share_in(s, seg, front, 0.72f, 0.735f), 0.9);
 }
 
 TEST(VoxelSlabEdge, NotUnderATopInFrontOfIt) {
@@ -515,7 +549,8 @@ TEST(VoxelSlabEdge, NotUnderATopInFrontOfIt) {
 TEST(VoxelSlabEdge, BadParameters) {
   expect_rejected(slab(), &SegmentationParams::voxel_slab_edge, {-0.01, 0.2});
   for (const Eigen::Vector3d& up :
-       {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0, std::nan(""), 1)}) {
+       {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0, std::nan(""), 1),
+        Eigen::Vector3d(0, 0, std::numeric_limits<double>::infinity())}) {
     SegmentationParams prm = SegmentationParams::fused_scene();
     prm.up = up;
     EXPECT_THROW(segment_scene(slab(), prm), InvalidArgument);

@@ -268,15 +268,17 @@ struct SegmentationParams {
   /// along a convex crease between a segment T whose plane near the crease faces up (within 25
   /// degrees of `up`) and reaches at least 7.5 cm behind the other's plane, and an adjacent segment
   /// R whose plane is at least 60 degrees from up, R's voxels that lie within this distance below
-  /// T's local plane (at most half a voxel above it), reached from the crease through such voxels,
-  /// join T; an R that would lose more than a quarter of its points loses none (it is a narrow
-  /// face itself), and a top whose claims exceed three times its own points takes none. Tuned on
-  /// the tuning scenes (0.03 m; 0.045 was worse) and confirmed on the held-out ones, where no
-  /// scene lost (docs/segmentation.md, step 6). In [0, 0.2).
+  /// T's local plane (at most half a voxel above it), reached from the crease through such voxels
+  /// (the border voxels and ceil(this / voxel_size) more layers), join T. Then an R that would lose
+  /// more than a quarter of its points to all its tops together loses none (it is a narrow face
+  /// itself), and a top whose remaining claims exceed three times its own points takes none. Tuned
+  /// on the tuning scenes (0.03 m; 0.045 was worse) and confirmed on the held-out ones, where no
+  /// scene lost more than 0.0005 (docs/segmentation.md, step 6). In [0, 0.2).
   double voxel_slab_edge = 0.03;
   /// The world's up direction (voxel_slab_edge): +z, as in the simulator, the Cornell scenes and
   /// the usual robot map frame (REP 103). Set it for clouds in a camera frame (-y for an upright
-  /// camera's optical frame). Any finite non-zero vector (normalized when used).
+  /// camera's optical frame). Any vector with finite components and a non-zero norm (normalized
+  /// when used).
   Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
 
   /// The paper's rule everywhere (method points): the defaults above without the voxel method.

@@ -119,8 +119,8 @@ inline void validate(const SegmentationParams& params) {
     fail("voxel_split_tilt_deg", "must be in [0, 45] degrees (0: off)");
   if (!(params.voxel_slab_edge >= 0.0 && params.voxel_slab_edge < 0.2))
     fail("voxel_slab_edge", "must be in [0, 0.2) metres (0: off)");
-  if (!params.up.allFinite() || !(params.up.norm() > 0.0) || !std::isfinite(params.up.norm()))
-    fail("up", "must be a finite non-zero vector");
+  if (!params.up.allFinite() || !(params.up.stableNorm() > 0.0))
+    fail("up", "must have finite components and a non-zero norm");
 }
 
 inline GrowthMethod resolve_method(const Scene& scene, const SegmentationParams& params) {
