@@ -399,20 +399,25 @@ TEST(VoxelRegionSplitTilt, BadParameter) {
 // the top's own edge face. Under the convex crease they are grown with the front, whose normals
 // they share; the rule gives them to the top.
 
+/// The slab (world coordinates `s`) in two segments, the top and the front, with the front's top
+/// 2.5-3 cm in the top's and the front from 5 cm below the crease down whole.
+void expect_band_with_top(const Scene& s, const Segmentation& seg) {
+  const std::int32_t top = majority_segment(s, seg, top_middle);
+  const std::int32_t front = majority_segment(s, seg, front_middle);
+  ASSERT_NE(top, front);
+  EXPECT_GT(front_share_in(s, seg, top, 0.72f, 0.735f), 0.9);
+  EXPECT_GT(front_share_in(s, seg, top, 0.725f, 0.75f), 0.9);
+  EXPECT_GT(front_share_in(s, seg, front, 0.36f, 0.70f), 0.98);
+  EXPECT_EQ(seg.num_segments, 2);
+}
+
 TEST(VoxelSlabEdge, TopEdgeUnderAConvexCreaseJoinsTheTop) {
   const Scene s = slab();
   SegmentationParams prm = SegmentationParams::fused_scene();
   EXPECT_EQ(prm.voxel_slab_edge, 0.03);  // on by default (session 8)
   const Segmentation on = segment_deterministically(s, prm);
   check_coverage(s, on);
-  const std::int32_t top = majority_segment(s, on, top_middle);
-  const std::int32_t front = majority_segment(s, on, front_middle);
-  ASSERT_NE(top, front);
-  // The front's top 2.5-3 cm are the top's; the front from 5 cm below the crease down is whole.
-  EXPECT_GT(front_share_in(s, on, top, 0.72f, 0.735f), 0.9);
-  EXPECT_GT(front_share_in(s, on, top, 0.725f, 0.75f), 0.9);
-  EXPECT_GT(front_share_in(s, on, front, 0.36f, 0.70f), 0.98);
-  EXPECT_EQ(on.num_segments, 2);
+  expect_band_with_top(s, on);
   // Off, the band stays with the front.
   prm.voxel_slab_edge = 0.0;
   const Segmentation off = segment_scene(s, prm);
@@ -446,14 +451,7 @@ TEST(VoxelSlabEdge, UpInACameraFrame) {
   prm.up = Eigen::Vector3d(0, -1, 0);
   const Segmentation seg = segment_scene(cam, prm);
   check_coverage(cam, seg);
-  // Select by the world coordinates (the points are in the same order).
-  const std::int32_t top = majority_segment(s, seg, top_middle);
-  const std::int32_t front = majority_segment(s, seg, front_middle);
-  ASSERT_NE(top, front);
-  EXPECT_GT(front_share_in(s, seg, top, 0.72f, 0.735f), 0.9);
-  EXPECT_GT(front_share_in(s, seg, top, 0.725f, 0.75f), 0.9);
-  EXPECT_GT(front_share_in(s, seg, front, 0.36f, 0.70f), 0.98);
-  EXPECT_EQ(seg.num_segments, 2);
+  expect_band_with_top(s, seg);  // by the world coordinates (the points are in the same order)
 }
 
 TEST(VoxelSlabEdge, NotUnderANarrowTop) {
