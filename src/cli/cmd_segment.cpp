@@ -34,7 +34,8 @@ struct SegmentOptions {
   double voxel_size = SegmentationParams{}.voxel_size;
   int voxel_min_segment_size = SegmentationParams{}.voxel_min_segment_size;
   double voxel_slab_edge = SegmentationParams{}.voxel_slab_edge;
-  std::vector<double> up{0.0, 0.0, 1.0};
+  std::vector<double> up{SegmentationParams{}.up.x(), SegmentationParams{}.up.y(),
+                         SegmentationParams{}.up.z()};
 };
 
 GrowthMethod parse_method(const std::string& m) {

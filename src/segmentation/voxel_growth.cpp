@@ -317,6 +317,15 @@ std::uint32_t find_root(std::vector<std::uint32_t>& parent, std::uint32_t x) {
 
 /// Distance of two mean colours after scaling both to their mean brightness: the hue and saturation
 /// difference (a grey board on a cream wall), blind to shading (one wall lit and in shadow).
+/// One 64-bit key for the ordered pair of segments (a, b), both >= 0; unordered: (min, max).
+std::uint64_t pair_key(std::int32_t a, std::int32_t b) {
+  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) |
+         static_cast<std::uint32_t>(b);
+}
+std::uint64_t unordered_pair_key(std::int32_t a, std::int32_t b) {
+  return a < b ? pair_key(a, b) : pair_key(b, a);
+}
+
 double chroma_distance(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   const double la = a.norm(), lb = b.norm();
   if (!(la > 1e-6) || !(lb > 1e-6)) return 0.0;
@@ -986,9 +995,7 @@ std::vector<std::uint32_t> merge_segments(const Voxels& vx, const std::vector<st
       const std::uint32_t t = vx.nb[k];
       const std::int32_t b = label[t];
       if (t <= s || a == b || a == kNone || b == kNone) continue;
-      const std::uint64_t key =
-          a < b ? (static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint32_t>(b)
-                : (static_cast<std::uint64_t>(b) << 32) | static_cast<std::uint32_t>(a);
+      const std::uint64_t key = unordered_pair_key(a, b);
       const Eigen::Vector3f dx = vx.centroid[t] - vx.centroid[s];
       Contact& c = contacts[key];
       ++c.pairs;
@@ -1012,9 +1019,7 @@ std::vector<std::uint32_t> merge_segments(const Voxels& vx, const std::vector<st
         const std::int32_t b = label[vx.nb[k]];
         if (b == kNone || b == a || std::find(seen, seen + ns, b) != seen + ns) continue;
         seen[ns++] = b;
-        const std::uint64_t key =
-            a < b ? (static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint32_t>(b)
-                  : (static_cast<std::uint64_t>(b) << 32) | static_cast<std::uint32_t>(a);
+        const std::uint64_t key = unordered_pair_key(a, b);
         const auto it = contacts.find(key);
         if (it != contacts.end()) ++it->second.touch[a < b ? 0 : 1];
       }
@@ -1149,7 +1154,7 @@ std::vector<std::uint32_t> merge_leftovers(const Voxels& vx, const std::vector<s
                      std::uint32_t t) {
     const std::int32_t b = label[t];
     if (b == kNone || a == b) return;
-    Border& bd = pairs[(static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint32_t>(b)];
+    Border& bd = pairs[pair_key(a, b)];
     bd.to = static_cast<std::uint32_t>(b);
     ++bd.pairs;
     if (planes) {
@@ -1534,9 +1539,8 @@ void move_slab_edges(const Voxels& vx, const SegmentationParams& params,
       const std::uint32_t e = vx.nb[k];
       const std::int32_t b = label[e];
       if (b == kNone || b == a) continue;
-      const std::uint64_t key = (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) |
-                                static_cast<std::uint32_t>(b);
-      const auto [it, fresh] = index.try_emplace(key, static_cast<std::uint32_t>(borders.size()));
+      const auto [it, fresh] =
+          index.try_emplace(pair_key(a, b), static_cast<std::uint32_t>(borders.size()));
       if (fresh) borders.push_back(Border{a, b, 0, {}, {}});
       Border& br = borders[it->second];
       ++br.pairs;
