@@ -149,6 +149,17 @@ BENCHMARK(BM_Scenelab_SimOffice_NoSplit)
     ->UseRealTime()
     ->Iterations(3);
 
+// Session 9: the cost of the border points (voxel_border_points = false: off).
+void BM_Scenelab_SimOffice_NoBorderPoints(benchmark::State& state) {
+  SegmentationParams p;
+  p.voxel_border_points = false;
+  run_scenelab(state, sim_office(), p);
+}
+BENCHMARK(BM_Scenelab_SimOffice_NoBorderPoints)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(3);
+
 }  // namespace
 }  // namespace scenelab
 

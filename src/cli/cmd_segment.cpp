@@ -34,6 +34,8 @@ struct SegmentOptions {
   double voxel_size = SegmentationParams{}.voxel_size;
   int voxel_min_segment_size = SegmentationParams{}.voxel_min_segment_size;
   double voxel_slab_edge = SegmentationParams{}.voxel_slab_edge;
+  bool no_border_points = false;
+  double voxel_border_colour_weight = SegmentationParams{}.voxel_border_colour_weight;
   std::vector<double> up{SegmentationParams{}.up.x(), SegmentationParams{}.up.y(),
                          SegmentationParams{}.up.z()};
 };
@@ -68,6 +70,8 @@ void run(const SegmentOptions& o) {
   params.voxel_size = o.voxel_size;
   params.voxel_min_segment_size = o.voxel_min_segment_size;
   params.voxel_slab_edge = o.voxel_slab_edge;
+  params.voxel_border_points = !o.no_border_points;
+  params.voxel_border_colour_weight = o.voxel_border_colour_weight;
   params.up = Eigen::Vector3d(o.up[0], o.up[1], o.up[2]);
   SegmentGraphParams graph_params;
   graph_params.context_range =
@@ -135,6 +139,13 @@ const Registration kSegment{
       cmd->add_option("--slab-edge", o->voxel_slab_edge,
                       "metres: a top's edge face within this below an up-facing top joins it "
                       "(voxels method; 0: off)");
+      cmd->add_flag("--no-border-points", o->no_border_points,
+                    "every point takes its voxel's segment (voxels method; default: the points "
+                    "of voxels at a segment border go to the segment whose local plane and "
+                    "colour fit them best)");
+      cmd->add_option("--border-colour-weight", o->voxel_border_colour_weight,
+                      "weight of colour against the plane in the border points' cost (voxels "
+                      "method; 0: planes only)");
       cmd->add_option("--up", o->up,
                       "X Y Z: the world's up direction, used by the slab edges only (voxels "
                       "method; default 0 0 1; an upright camera's optical frame: 0 -1 0)")

@@ -1639,6 +1639,101 @@ void move_slab_edges(const Voxels& vx, const SegmentationParams& params,
   }
 }
 
+/// Border points (SegmentationParams::voxel_border_points): every point of a voxel with a
+/// neighbour of another segment goes to the candidate segment (its voxel's and its neighbours') of
+/// least cost: squared distance to the candidate's local plane in units of tau(d), plus the colour
+/// weight times its squared colour distance to the candidate's local mean colour in units of
+/// voxel_colour_distance, less voxel_border_keep for its own voxel's segment. The local plane and
+/// colour come from the candidate's voxels within two hops, the point's own voxel left out (it is
+/// the mixed one). Voxel labels are not changed; only `rank` (per point) is.
+void refine_border_points(const Scene& scene, const VoxelGrid& grid, const Voxels& vx,
+                          const std::vector<float>& depth, const SegmentationParams& params,
+                          const Tolerance& tau, const Eigen::Vector3f& origin,
+                          const std::vector<std::int32_t>& label, std::vector<std::int32_t>& rank) {
+  const std::size_t nv = vx.size();
+  const bool rgb = scene.has_rgb() && params.voxel_colour_distance > 0.0 &&
+                   params.voxel_border_colour_weight > 0.0;
+  const double colour_scale = rgb ? params.voxel_border_colour_weight /
+                                        (params.voxel_colour_distance * params.voxel_colour_distance)
+                                  : 0.0;
+  struct Candidate {
+    std::int32_t label = kNone;
+    PlaneSums sums;
+    Eigen::Vector3d colour = Eigen::Vector3d::Zero();
+    Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  };
+  parallel_for(nv, params.threads, 2048, [&](std::size_t b, std::size_t e) {
+    std::vector<std::uint32_t> support;
+    std::vector<Candidate> cand;
+    for (std::size_t c = b; c < e; ++c) {
+      const std::int32_t own = label[c];
+      if (own == kNone) continue;
+      cand.clear();
+      cand.emplace_back().label = own;
+      for (std::uint32_t k = vx.nb_begin[c]; k < vx.nb_begin[c + 1]; ++k) {
+        const std::int32_t l = label[vx.nb[k]];
+        if (l == kNone || std::any_of(cand.begin(), cand.end(),
+                                      [l](const Candidate& x) { return x.label == l; }))
+          continue;
+        cand.emplace_back().label = l;
+      }
+      if (cand.size() < 2) continue;
+      support.clear();
+      for (std::uint32_t k = vx.nb_begin[c]; k < vx.nb_begin[c + 1]; ++k) {
+        const std::uint32_t w = vx.nb[k];
+        support.push_back(w);
+        for (std::uint32_t j = vx.nb_begin[w]; j < vx.nb_begin[w + 1]; ++j) support.push_back(vx.nb[j]);
+      }
+      std::sort(support.begin(), support.end());
+      support.erase(std::unique(support.begin(), support.end()), support.end());
+      for (std::uint32_t w : support) {
+        if (w == c) continue;
+        for (Candidate& x : cand)
+          if (x.label == label[w]) {
+            x.sums.add(Eigen::Vector3d((vx.centroid[w] - origin).cast<double>()),
+                       vx.normal[w].cast<double>());
+            if (rgb) x.colour += vx.colour[w].cast<double>();
+            break;
+          }
+      }
+      std::size_t usable = 0;
+      for (Candidate& x : cand) {
+        if (x.sums.m < 1.0) continue;
+        ++usable;
+        const PlaneFit f = x.sums.fit();
+        x.normal = f.normal;
+        x.mean = f.mean;
+        if (rgb) x.colour /= x.sums.m;
+      }
+      if (usable < 2 || cand[0].sums.m < 1.0) continue;
+      const auto cell = static_cast<std::uint32_t>(c);
+      for (std::uint32_t k = grid.cell_begin(cell); k < grid.cell_end(cell); ++k) {
+        const std::uint32_t o = grid.original(k);
+        const Eigen::Vector3d x = (scene.xyz[o] - origin).cast<double>();
+        const double t = tau(depth[o]);
+        const Eigen::Vector3d col = rgb ? Eigen::Vector3d(scene.rgb[o][0], scene.rgb[o][1],
+                                                          scene.rgb[o][2])
+                                        : Eigen::Vector3d::Zero();
+        double best = std::numeric_limits<double>::infinity();
+        std::int32_t pick = own;
+        for (const Candidate& q : cand) {
+          if (q.sums.m < 1.0) continue;
+          const double r = q.normal.dot(x - q.mean) / t;
+          double cost = r * r;
+          if (rgb) cost += colour_scale * (col - q.colour).squaredNorm();
+          if (q.label == own) cost -= params.voxel_border_keep;
+          if (cost < best) {
+            best = cost;
+            pick = q.label;
+          }
+        }
+        rank[o] = pick;
+      }
+    }
+  });
+}
+
 }  // namespace
 
 VoxelGrowth grow_voxels(const Scene& scene, const std::vector<std::uint32_t>& valid,
@@ -1687,10 +1782,21 @@ VoxelGrowth grow_voxels(const Scene& scene, const std::vector<std::uint32_t>& va
   for (std::size_t c = 0; c < nv; ++c)
     if (label[c] != kNone)
       label[c] = static_cast<std::int32_t>(find_root(parent, static_cast<std::uint32_t>(label[c])));
-  if (params.voxel_slab_edge > 0.0) move_slab_edges(vx, params, origin, label, num_ranks);
   out.num_ranks = num_ranks;
   out.rank.assign(scene.size(), kNone);
   for (std::size_t s = 0; s < grid.size(); ++s) out.rank[grid.original(s)] = label[grid.cell_of(s)];
+  // Border points before the slab edges: the slab edges are a rule over geometry (a top's edge
+  // face flush with the panel below it belongs to the top), which the plane test would undo.
+  if (params.voxel_border_points)
+    refine_border_points(scene, grid, vx, depth, params, tau, origin, label, out.rank);
+  if (params.voxel_slab_edge > 0.0) {
+    const std::vector<std::int32_t> before = label;
+    move_slab_edges(vx, params, origin, label, num_ranks);
+    for (std::size_t s = 0; s < grid.size(); ++s) {
+      const std::uint32_t c = grid.cell_of(s);
+      if (label[c] != before[c]) out.rank[grid.original(s)] = label[c];
+    }
+  }
   return out;
 }
 

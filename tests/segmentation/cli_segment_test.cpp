@@ -121,7 +121,7 @@ TEST(CliSegment, MethodChoice) {
   EXPECT_FALSE(fs::exists(dir.path() / "c"));
 }
 
-TEST(CliSegment, UpAndSlabEdge) {
+TEST(CliSegment, UpSlabEdgeAndBorderPoints) {
   test::TempDir dir;
   const std::string in = write_fused_room(dir);
   const std::string opts = "' --json --voxel-size 0.04 --voxel-min-segment-size 30";
@@ -132,13 +132,19 @@ TEST(CliSegment, UpAndSlabEdge) {
   // A zero up vector and a slab edge out of range are one-line errors naming the parameter.
   for (const auto& [bad, name] :
        {std::pair<std::string, std::string>{" --up 0 0 0", "SegmentationParams::up"},
-        {" --slab-edge 0.5", "voxel_slab_edge"}}) {
+        {" --slab-edge 0.5", "voxel_slab_edge"},
+        {" --border-colour-weight -1", "voxel_border_colour_weight"}}) {
     r = run_cli("segment " + in + " --out '" + (dir.path() / "b").string() + opts + bad);
     EXPECT_EQ(r.code, 1) << bad;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
     EXPECT_NE(r.err.find(name), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(dir.path() / "b"));
   }
+  // The border points off and their colour weight are accepted.
+  r = run_cli("segment " + in + " --out '" + (dir.path() / "d").string() + opts +
+              " --no-border-points --border-colour-weight 0");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_GT(nlohmann::json::parse(r.out)["segments"].get<int>(), 1);
   // --up takes three numbers.
   r = run_cli("segment " + in + " --out '" + (dir.path() / "c").string() + opts + " --up 0 1");
   EXPECT_NE(r.code, 0);

@@ -3,6 +3,7 @@
 // determinism, small-segment policies, normal orientation, typed errors, and known geometry.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -438,6 +439,69 @@ TEST(VoxelSegmentation, LeftoverMergeJoinsSmallSegmentsOfTheSameColour) {
   EXPECT_EQ(ratio.segment, off.segment);
 }
 
+/// Points of one truth part (floor: before `flap_begin`, flap: from it) that are not in the
+/// segment holding most of that part, and the largest distance of such a point from the crease
+/// line (y = 0.5, z = 0).
+struct CreaseErrors {
+  std::size_t wrong = 0;
+  double farthest = 0.0;
+};
+CreaseErrors crease_errors(const Scene& s, const Segmentation& seg, std::size_t flap_begin) {
+  CreaseErrors e;
+  for (const bool flap : {false, true}) {
+    const std::size_t b = flap ? flap_begin : 0, end = flap ? s.size() : flap_begin;
+    std::map<std::int32_t, std::size_t> count;
+    for (std::size_t p = b; p < end; ++p) ++count[seg.segment[p]];
+    const std::int32_t major =
+        std::max_element(count.begin(), count.end(),
+                         [](const auto& x, const auto& y) { return x.second < y.second; })
+            ->first;
+    for (std::size_t p = b; p < end; ++p)
+      if (seg.segment[p] != major) {
+        ++e.wrong;
+        e.farthest = std::max(e.farthest, std::hypot(s.xyz[p].y() - 0.5, s.xyz[p].z()));
+      }
+  }
+  return e;
+}
+
+TEST(VoxelSegmentation, BorderPointsFollowTheCreaseAndTheColourEdge) {
+  // The flap stands at y = 0.5 m, inside a row of 1.5 cm voxels (0.495-0.51 m) that therefore
+  // holds floor points and flap points both (up to 1.25 cm from the crease).
+  std::size_t flap = 0;
+  SegmentationParams prm = SegmentationParams::fused_scene();
+  const Scene red = floor_with_flap(Rgb{200, 40, 40}, flap);
+  const std::size_t flap_begin = red.size() - flap;
+  prm.voxel_border_points = false;
+  const Segmentation off = segment_scene(red, prm);
+  check_coverage(red, off);
+  const CreaseErrors off_red = crease_errors(red, off, flap_begin);
+  EXPECT_GE(off_red.wrong, 60u);
+  EXPECT_GT(off_red.farthest, 0.01);
+  // On (the default): the colour edge and the planes put every point on its side.
+  prm.voxel_border_points = true;
+  const Segmentation on = segment_scene(red, prm);
+  check_coverage(red, on);
+  EXPECT_EQ(crease_errors(red, on, flap_begin).wrong, 0u);
+  EXPECT_EQ(on.num_segments, off.num_segments);
+  // One colour (the leftover merge off, so that the flap stays a segment): only the planes tell
+  // the points apart, and the hysteresis (voxel_border_keep = 0.5, tau = 1.1 cm at the crease's
+  // 1.6 m) keeps the points within sqrt(0.5) tau = 7.9 mm of the other plane where they were.
+  const Scene grey = floor_with_flap(Rgb{120, 120, 120}, flap);
+  prm.voxel_leftover_size = 0;
+  prm.voxel_border_points = false;
+  const CreaseErrors off_grey = crease_errors(grey, segment_scene(grey, prm), flap_begin);
+  EXPECT_GT(off_grey.farthest, 0.01);
+  prm.voxel_border_points = true;
+  const Segmentation grey_on = segment_scene(grey, prm);
+  check_coverage(grey, grey_on);
+  const CreaseErrors on_grey = crease_errors(grey, grey_on, flap_begin);
+  EXPECT_LT(on_grey.wrong, off_grey.wrong);
+  EXPECT_LT(on_grey.farthest, 0.0079);
+  prm.voxel_border_keep = 0.0;  // no hysteresis: every point on its side
+  EXPECT_EQ(crease_errors(grey, segment_scene(grey, prm), flap_begin).wrong, 0u);
+}
+
 /// Two layers of one 60 cm x 60 cm floor, 2 cm apart (z = 0 and z = 0.02, points every 5 mm),
 /// seen from 1.5 m above: what the registration error makes of one surface seen by two views.
 TEST(VoxelSegmentation, LayerMergeJoinsOverlappingLayersOfOneSurface) {
@@ -584,6 +648,14 @@ TEST(VoxelSegmentation, BadParameters) {
   EXPECT_THROW(segment_scene(s, prm), InvalidArgument);
   prm = SegmentationParams::fused_scene();
   prm.voxel_leftover_flush_size = -1;
+  EXPECT_THROW(segment_scene(s, prm), InvalidArgument);
+  prm = SegmentationParams::fused_scene();
+  prm.voxel_border_colour_weight = -0.5;
+  EXPECT_THROW(segment_scene(s, prm), InvalidArgument);
+  prm.voxel_border_colour_weight = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(segment_scene(s, prm), InvalidArgument);
+  prm = SegmentationParams::fused_scene();
+  prm.voxel_border_keep = 101.0;
   EXPECT_THROW(segment_scene(s, prm), InvalidArgument);
 }
 

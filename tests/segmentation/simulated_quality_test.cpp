@@ -10,7 +10,9 @@
 // SCENELAB_SIM_SPLIT_CUT=<weight> with voxel_split_cut_smoothness (the step-following cut),
 // SCENELAB_SIM_SPLIT_TILT=<degrees> with voxel_split_tilt_deg (the tilt band; 0: off),
 // SCENELAB_SIM_LEFTOVER_GAP=<metres> with voxel_leftover_gap, SCENELAB_SIM_LEFTOVER_FLUSH=<points>
-// with voxel_leftover_flush_size, SCENELAB_SIM_SLAB_EDGE=<metres> with voxel_slab_edge (0: off).
+// with voxel_leftover_flush_size, SCENELAB_SIM_SLAB_EDGE=<metres> with voxel_slab_edge (0: off),
+// SCENELAB_SIM_BORDER_POINTS=0 without the border points, SCENELAB_SIM_BORDER_COLOUR=<weight> and
+// SCENELAB_SIM_BORDER_KEEP=<cost> with voxel_border_colour_weight and voxel_border_keep.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -81,6 +83,9 @@ TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
   override_from_env("SCENELAB_SIM_SPLIT_CUT", params.voxel_split_cut_smoothness);  // weight, 0: off
   override_from_env("SCENELAB_SIM_SPLIT_TILT", params.voxel_split_tilt_deg);  // degrees, 0: off
   override_from_env("SCENELAB_SIM_SLAB_EDGE", params.voxel_slab_edge);        // metres, 0: off
+  override_from_env("SCENELAB_SIM_BORDER_POINTS", params.voxel_border_points);  // 0: off
+  override_from_env("SCENELAB_SIM_BORDER_COLOUR", params.voxel_border_colour_weight);
+  override_from_env("SCENELAB_SIM_BORDER_KEEP", params.voxel_border_keep);
   override_from_env("SCENELAB_SIM_LEFTOVER_GAP", params.voxel_leftover_gap);  // metres
   override_from_env("SCENELAB_SIM_LEFTOVER_FLUSH", params.voxel_leftover_flush_size);  // points
   for (const char* kind : {"office", "home"})
@@ -130,13 +135,13 @@ TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
       pooled_points += static_cast<double>(q.points);
       ++scenes;
       if (custom) continue;
-      // Regression floors, per scene 0.01 below the measured pure-point share (session 8, with
-      // the slab edges: office 0.972, 0.966, 0.973; home 0.943, 0.958, 0.924: target 0.95;
-      // session 6 office 0.970, 0.968, 0.974, home 0.928, 0.954, 0.897) and UE (<= 0.047);
+      // Regression floors, per scene 0.01 below the measured pure-point share (session 9, with
+      // the border points: office 0.976, 0.967, 0.977; home 0.942, 0.958, 0.921: target 0.95;
+      // session 8 office 0.972, 0.966, 0.973, home 0.943, 0.958, 0.924) and UE (<= 0.047);
       // segment counts measured 47-138 (target 30-120; home 1 is above it). With the tilt band
       // (SCENELAB_SIM_SPLIT_TILT=8, off by default) more segments: docs/results.md.
       const bool office = std::string(kind) == "office";
-      const double measured[2][3] = {{0.972, 0.966, 0.973}, {0.943, 0.958, 0.924}};
+      const double measured[2][3] = {{0.976, 0.967, 0.977}, {0.941, 0.958, 0.921}};
       EXPECT_GE(q.pure_point_fraction, measured[office ? 0 : 1][seed - 1] - 0.01)
           << kind << " seed " << seed;
       EXPECT_LT(q.under_segmentation_error, 0.055) << kind << " seed " << seed;
@@ -146,8 +151,8 @@ TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
   std::cout << "mean pure-point share " << sum_pure / scenes << ", pooled over the scenes' points "
             << pooled_pure / pooled_points << "\n";
   if (!custom) {
-    EXPECT_GE(sum_pure / scenes, 0.951);  // measured 0.9563 (session 8; session 6: 0.9483)
-    EXPECT_GE(pooled_pure / pooled_points, 0.951);  // measured 0.9563 (target 0.95)
+    EXPECT_GE(sum_pure / scenes, 0.951);  // measured 0.9567 (session 9; session 8: 0.9563)
+    EXPECT_GE(pooled_pure / pooled_points, 0.951);  // measured 0.9568 (target 0.95)
   }
 }
 

@@ -275,6 +275,22 @@ struct SegmentationParams {
   /// on the tuning scenes (0.03 m; 0.045 was worse) and confirmed on the held-out ones, where no
   /// scene lost more than 0.0005 (docs/segmentation.md, step 6). In [0, 0.2).
   double voxel_slab_edge = 0.03;
+  /// Session 9: border points, the last step. Segments are made of whole voxels, so a voxel
+  /// that straddles a crease or a colour edge gives all its points to one side. With this on, each
+  /// point of a voxel that has a neighbour of another segment goes to the candidate (its voxel's
+  /// segment or an adjacent voxel's) of least cost: its squared distance to the candidate's local
+  /// plane in units of tau(d) (the plane fit to the candidate's voxel centroids within two hops,
+  /// the point's own voxel left out, as it is the mixed one), plus voxel_border_colour_weight times
+  /// its squared colour distance to the same voxels' mean colour in units of
+  /// voxel_colour_distance. It leaves its voxel's segment only for a cost lower by more than
+  /// voxel_border_keep (a hysteresis against the sensor's noise). Runs before the slab edges,
+  /// whose moved voxels give all their points to the top (the plane test would undo that rule).
+  /// Tuned on seeds 1-3 and 7-18 of the simulated scenes (docs/results.md, "Session 9").
+  bool voxel_border_points = true;
+  /// In [0, 100]; 0 uses the planes only.
+  double voxel_border_colour_weight = 2.0;
+  /// In [0, 100], in the cost's units.
+  double voxel_border_keep = 0.5;
   /// The world's up direction (voxel_slab_edge): +z, as in the simulator, the Cornell scenes and
   /// the usual robot map frame (REP 103). Set it for clouds in a camera frame (-y for an upright
   /// camera's optical frame). Any vector with finite components and a non-zero norm (normalized
