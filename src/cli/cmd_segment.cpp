@@ -36,6 +36,7 @@ struct SegmentOptions {
   double voxel_slab_edge = SegmentationParams{}.voxel_slab_edge;
   bool no_border_points = false;
   double voxel_border_colour_weight = SegmentationParams{}.voxel_border_colour_weight;
+  double voxel_border_keep = SegmentationParams{}.voxel_border_keep;
   std::vector<double> up{SegmentationParams{}.up.x(), SegmentationParams{}.up.y(),
                          SegmentationParams{}.up.z()};
 };
@@ -72,6 +73,7 @@ void run(const SegmentOptions& o) {
   params.voxel_slab_edge = o.voxel_slab_edge;
   params.voxel_border_points = !o.no_border_points;
   params.voxel_border_colour_weight = o.voxel_border_colour_weight;
+  params.voxel_border_keep = o.voxel_border_keep;
   params.up = Eigen::Vector3d(o.up[0], o.up[1], o.up[2]);
   SegmentGraphParams graph_params;
   graph_params.context_range =
@@ -146,6 +148,9 @@ const Registration kSegment{
       cmd->add_option("--border-colour-weight", o->voxel_border_colour_weight,
                       "weight of colour against the plane in the border points' cost (voxels "
                       "method; 0: planes only)");
+      cmd->add_option("--border-keep", o->voxel_border_keep,
+                      "a border point leaves its voxel's segment only for a cost lower by more "
+                      "than this (voxels method)");
       cmd->add_option("--up", o->up,
                       "X Y Z: the world's up direction, used by the slab edges only (voxels "
                       "method; default 0 0 1; an upright camera's optical frame: 0 -1 0)")

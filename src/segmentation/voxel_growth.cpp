@@ -2,7 +2,8 @@
 // points -> voxels (centroid, mean camera distance and direction) -> PCA normals over the voxel
 // centroids in a depth-scaled ball -> region growing over 26-adjacent voxels (flattest seeds first)
 // -> split of grown regions made of two parallel surfaces -> merge pass over adjacent segments ->
-// small-segment policy -> labels back to the points.
+// small-segment policy -> leftover merge -> labels back to the points, where the points of voxels
+// at a segment border may go to an adjacent segment (border points) -> slab edges.
 #include "voxel_growth.hpp"
 
 #include <Eigen/Eigenvalues>
@@ -1646,6 +1647,27 @@ void move_slab_edges(const Voxels& vx, const SegmentationParams& params,
 /// voxel_colour_distance, less voxel_border_keep for its own voxel's segment. The local plane and
 /// colour come from the candidate's voxels within two hops, the point's own voxel left out (it is
 /// the mixed one). Voxel labels are not changed; only `rank` (per point) is.
+/// The normal of a border point's candidate near it: the plane fit to its support voxels'
+/// centroids when they spread in two directions, else (fewer than 4 voxels, or on a line: a
+/// strip one voxel wide, whose fitted normal could be any direction across it) their mean voxel
+/// normal; zero when that is zero too.
+Eigen::Vector3d local_normal(const PlaneSums& sums, const Eigen::Vector3d& mean) {
+  constexpr double kMinSpread = 0.05;  // second eigenvalue / largest below this: a line
+  const double nlen = sums.nsum.norm();
+  const Eigen::Vector3d fallback =
+      nlen > 0.0 ? Eigen::Vector3d(sums.nsum / nlen) : Eigen::Vector3d::Zero();
+  if (sums.m < 4.0) return fallback;
+  const Eigen::Matrix3d cov = sums.s2 / sums.m - mean * mean.transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
+  solver.computeDirect(cov);
+  const Eigen::Vector3d ev = solver.eigenvalues();
+  if (!(ev[1] >= kMinSpread * ev[2]) || !(ev[2] > 0.0)) return fallback;
+  Eigen::Vector3d n = solver.eigenvectors().col(0);
+  if (!n.allFinite() || !(n.norm() > 0.5)) return fallback;
+  n.normalize();
+  return n.dot(sums.nsum) < 0.0 ? Eigen::Vector3d(-n) : n;
+}
+
 void refine_border_points(const Scene& scene, const VoxelGrid& grid, const Voxels& vx,
                           const std::vector<float>& depth, const SegmentationParams& params,
                           const Tolerance& tau, const Eigen::Vector3f& origin,
@@ -1697,16 +1719,14 @@ void refine_border_points(const Scene& scene, const VoxelGrid& grid, const Voxel
             break;
           }
       }
-      std::size_t usable = 0;
       for (Candidate& x : cand) {
         if (x.sums.m < 1.0) continue;
-        ++usable;
-        const PlaneFit f = x.sums.fit();
-        x.normal = f.normal;
-        x.mean = f.mean;
+        x.mean = x.sums.s1 / x.sums.m;
+        x.normal = local_normal(x.sums, x.mean);
         if (rgb) x.colour /= x.sums.m;
+        if (!(x.normal.squaredNorm() > 0.0)) x.sums.m = 0.0;  // no direction: not a candidate
       }
-      if (usable < 2 || cand[0].sums.m < 1.0) continue;
+      if (cand[0].sums.m < 1.0) continue;
       const auto cell = static_cast<std::uint32_t>(c);
       for (std::uint32_t k = grid.cell_begin(cell); k < grid.cell_end(cell); ++k) {
         const std::uint32_t o = grid.original(k);

@@ -1,6 +1,7 @@
 // The voxel (fused-scene) method of segment_scene (GrowthMethod::voxels): voxel grid, normals
 // over the voxel centroids, region growing with smoothness, plane and step tests, a merge pass of
-// compatible adjacent segments and the small-segment policy, all at voxel level.
+// compatible adjacent segments and the small-segment policy, all at voxel level; then the points
+// of voxels at a segment border choose between the adjacent segments (border points).
 #pragma once
 
 #include <Eigen/Core>

@@ -8,11 +8,13 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <tuple>
 #include <utility>
 
 #include "io/test_util.hpp"
 #include "scenelab/io/point_cloud.hpp"
 #include "scenelab/io/scene_bundle.hpp"
+#include "scenelab/segmentation/segmentation.hpp"
 #include "segmentation/synthetic_scene.hpp"
 
 namespace scenelab {
@@ -133,18 +135,31 @@ TEST(CliSegment, UpSlabEdgeAndBorderPoints) {
   for (const auto& [bad, name] :
        {std::pair<std::string, std::string>{" --up 0 0 0", "SegmentationParams::up"},
         {" --slab-edge 0.5", "voxel_slab_edge"},
-        {" --border-colour-weight -1", "voxel_border_colour_weight"}}) {
+        {" --border-colour-weight -1", "voxel_border_colour_weight"},
+        {" --border-keep 200", "voxel_border_keep"}}) {
     r = run_cli("segment " + in + " --out '" + (dir.path() / "b").string() + opts + bad);
     EXPECT_EQ(r.code, 1) << bad;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
     EXPECT_NE(r.err.find(name), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(dir.path() / "b"));
   }
-  // The border points off and their colour weight are accepted.
-  r = run_cli("segment " + in + " --out '" + (dir.path() / "d").string() + opts +
-              " --no-border-points --border-colour-weight 0");
-  ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_GT(nlohmann::json::parse(r.out)["segments"].get<int>(), 1);
+  // The border-point options reach the library: the CLI's labels are segment_scene's with them.
+  const Scene fused = read_scene_bundle(dir.path() / "fused");
+  SegmentationParams prm;
+  prm.voxel_size = 0.04;
+  prm.voxel_min_segment_size = 30;
+  for (const auto& [flags, on, weight, keep] :
+       {std::tuple<std::string, bool, double, double>{" --no-border-points", false, 2.0, 0.5},
+        {" --border-colour-weight 0 --border-keep 0", true, 0.0, 0.0}}) {
+    r = run_cli("segment " + in + " --out '" + (dir.path() / "d").string() + opts + flags);
+    ASSERT_EQ(r.code, 0) << r.err;
+    prm.voxel_border_points = on;
+    prm.voxel_border_colour_weight = weight;
+    prm.voxel_border_keep = keep;
+    EXPECT_EQ(read_scene_bundle(dir.path() / "d").segment, segment_scene(fused, prm).segment)
+        << flags;
+    fs::remove_all(dir.path() / "d");
+  }
   // --up takes three numbers.
   r = run_cli("segment " + in + " --out '" + (dir.path() / "c").string() + opts + " --up 0 1");
   EXPECT_NE(r.code, 0);

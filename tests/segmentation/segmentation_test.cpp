@@ -485,8 +485,9 @@ TEST(VoxelSegmentation, BorderPointsFollowTheCreaseAndTheColourEdge) {
   EXPECT_EQ(crease_errors(red, on, flap_begin).wrong, 0u);
   EXPECT_EQ(on.num_segments, off.num_segments);
   // One colour (the leftover merge off, so that the flap stays a segment): only the planes tell
-  // the points apart, and the hysteresis (voxel_border_keep = 0.5, tau = 1.1 cm at the crease's
-  // 1.6 m) keeps the points within sqrt(0.5) tau = 7.9 mm of the other plane where they were.
+  // the points apart, and the hysteresis (voxel_border_keep = 0.5, tau = 1.13 cm at the crease's
+  // 1.63 m) keeps the points within sqrt(0.5) tau = 8.0 mm of the other plane where they were
+  // (the points lie 2.5, 7.5 and 12.5 mm from it: the 12.5 mm ones move).
   const Scene grey = floor_with_flap(Rgb{120, 120, 120}, flap);
   prm.voxel_leftover_size = 0;
   prm.voxel_border_points = false;
@@ -497,7 +498,14 @@ TEST(VoxelSegmentation, BorderPointsFollowTheCreaseAndTheColourEdge) {
   check_coverage(grey, grey_on);
   const CreaseErrors on_grey = crease_errors(grey, grey_on, flap_begin);
   EXPECT_LT(on_grey.wrong, off_grey.wrong);
-  EXPECT_LT(on_grey.farthest, 0.0079);
+  EXPECT_LT(on_grey.farthest, 0.008);
+  // Without RGB, or with the colour tests off, the same (the colours are equal).
+  Scene no_rgb = grey;
+  no_rgb.rgb.clear();
+  EXPECT_EQ(segment_scene(no_rgb, prm).segment, grey_on.segment);
+  SegmentationParams no_colour = prm;
+  no_colour.voxel_colour_distance = 0.0;
+  EXPECT_EQ(segment_scene(grey, no_colour).segment, grey_on.segment);
   prm.voxel_border_keep = 0.0;  // no hysteresis: every point on its side
   EXPECT_EQ(crease_errors(grey, segment_scene(grey, prm), flap_begin).wrong, 0u);
 }

@@ -136,7 +136,7 @@ TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
       ++scenes;
       if (custom) continue;
       // Regression floors, per scene 0.01 below the measured pure-point share (session 9, with
-      // the border points: office 0.976, 0.967, 0.977; home 0.942, 0.958, 0.921: target 0.95;
+      // the border points: office 0.976, 0.967, 0.977; home 0.9415, 0.958, 0.921: target 0.95;
       // session 8 office 0.972, 0.966, 0.973, home 0.943, 0.958, 0.924) and UE (<= 0.047);
       // segment counts measured 47-138 (target 30-120; home 1 is above it). With the tilt band
       // (SCENELAB_SIM_SPLIT_TILT=8, off by default) more segments: docs/results.md.

@@ -63,7 +63,8 @@ enum class GrowthMethod {
   /// planes and a step-free border are merged, and segments below voxel_min_segment_size points are
   /// absorbed into their neighbours (small_segment_policy); segments still below
   /// voxel_leftover_size join a same-colour neighbour (the leftover merge). Every point takes its
-  /// voxel's segment.
+  /// voxel's segment, except the points of voxels at a segment border, which may go to an
+  /// adjacent segment (voxel_border_points), and the slab edges (voxel_slab_edge).
   voxels,
 };
 
@@ -140,7 +141,8 @@ struct SegmentationParams {
   /// them is smooth (voxel_local_angle_deg) and step-free (tau).
   double voxel_merge_angle_deg = 10.0;
   /// Segments with fewer points are handled by small_segment_policy, at voxel level (see
-  /// voxel_absorb_score for the merge_then_* order; drop: their points get kNone).
+  /// voxel_absorb_score for the merge_then_* order; drop: their points get kNone). The border
+  /// points come later and may take a segment below this size again, or take all its points.
   int voxel_min_segment_size = 300;
   /// Absorption of small segments' voxels, first pass: a voxel x joins an adjacent large segment S
   /// through its settled neighbour t only when |n_S . (x - a_t)| / tau(d) + |colour - colour_t| /
@@ -275,17 +277,22 @@ struct SegmentationParams {
   /// on the tuning scenes (0.03 m; 0.045 was worse) and confirmed on the held-out ones, where no
   /// scene lost more than 0.0005 (docs/segmentation.md, step 6). In [0, 0.2).
   double voxel_slab_edge = 0.03;
-  /// Session 9: border points, the last step. Segments are made of whole voxels, so a voxel
-  /// that straddles a crease or a colour edge gives all its points to one side. With this on, each
-  /// point of a voxel that has a neighbour of another segment goes to the candidate (its voxel's
-  /// segment or an adjacent voxel's) of least cost: its squared distance to the candidate's local
-  /// plane in units of tau(d) (the plane fit to the candidate's voxel centroids within two hops,
-  /// the point's own voxel left out, as it is the mixed one), plus voxel_border_colour_weight times
-  /// its squared colour distance to the same voxels' mean colour in units of
-  /// voxel_colour_distance. It leaves its voxel's segment only for a cost lower by more than
-  /// voxel_border_keep (a hysteresis against the sensor's noise). Runs before the slab edges,
-  /// whose moved voxels give all their points to the top (the plane test would undo that rule).
-  /// Tuned on seeds 1-3 and 7-18 of the simulated scenes (docs/results.md, "Session 9").
+  /// Session 9: border points, after the leftover merge and before the slab edges. Segments are
+  /// made of whole voxels, so a voxel that straddles a crease or a colour edge gives all its
+  /// points to one side. With this on, each point of a voxel that has a neighbour of another
+  /// segment goes to the candidate (its voxel's segment or an adjacent voxel's) of least cost: its
+  /// squared distance to the candidate's local plane in units of tau(d) (the plane fit to the
+  /// candidate's voxel centroids within two hops, the point's own voxel left out, as it is the
+  /// mixed one; their mean voxel normal when they are fewer than 4 or lie on a line), plus
+  /// voxel_border_colour_weight times its squared colour distance to the same voxels' mean colour
+  /// in units of voxel_colour_distance (no colour term without RGB or with voxel_colour_distance
+  /// 0). It leaves its voxel's segment only for a cost lower by more than voxel_border_keep (a
+  /// hysteresis against the sensor's noise). A voxel with no other voxel of its own segment within
+  /// two hops keeps its points. Only points move (voxel labels are unchanged), so a segment may
+  /// end below voxel_min_segment_size or lose all its points (ids are numbered over the segments
+  /// that keep points). The slab edges, which run next, give all the points of the voxels they
+  /// move to the top (the plane test would undo that rule) and count points per voxel. Tuned on
+  /// the simulated scenes of seeds 1-3 and 7-18, never 4-6 (docs/results.md, "Session 9").
   bool voxel_border_points = true;
   /// In [0, 100]; 0 uses the planes only.
   double voxel_border_colour_weight = 2.0;
