@@ -1675,9 +1675,10 @@ void refine_border_points(const Scene& scene, const VoxelGrid& grid, const Voxel
   const std::size_t nv = vx.size();
   const bool rgb = scene.has_rgb() && params.voxel_colour_distance > 0.0 &&
                    params.voxel_border_colour_weight > 0.0;
-  const double colour_scale = rgb ? params.voxel_border_colour_weight /
-                                        (params.voxel_colour_distance * params.voxel_colour_distance)
-                                  : 0.0;
+  const double colour_scale =
+      rgb ? params.voxel_border_colour_weight /
+                (params.voxel_colour_distance * params.voxel_colour_distance)
+          : 0.0;
   struct Candidate {
     std::int32_t label = kNone;
     PlaneSums sums;
@@ -1695,8 +1696,8 @@ void refine_border_points(const Scene& scene, const VoxelGrid& grid, const Voxel
       cand.emplace_back().label = own;
       for (std::uint32_t k = vx.nb_begin[c]; k < vx.nb_begin[c + 1]; ++k) {
         const std::int32_t l = label[vx.nb[k]];
-        if (l == kNone || std::any_of(cand.begin(), cand.end(),
-                                      [l](const Candidate& x) { return x.label == l; }))
+        if (l == kNone ||
+            std::any_of(cand.begin(), cand.end(), [l](const Candidate& x) { return x.label == l; }))
           continue;
         cand.emplace_back().label = l;
       }
@@ -1705,7 +1706,8 @@ void refine_border_points(const Scene& scene, const VoxelGrid& grid, const Voxel
       for (std::uint32_t k = vx.nb_begin[c]; k < vx.nb_begin[c + 1]; ++k) {
         const std::uint32_t w = vx.nb[k];
         support.push_back(w);
-        for (std::uint32_t j = vx.nb_begin[w]; j < vx.nb_begin[w + 1]; ++j) support.push_back(vx.nb[j]);
+        for (std::uint32_t j = vx.nb_begin[w]; j < vx.nb_begin[w + 1]; ++j)
+          support.push_back(vx.nb[j]);
       }
       std::sort(support.begin(), support.end());
       support.erase(std::unique(support.begin(), support.end()), support.end());
@@ -1732,9 +1734,9 @@ void refine_border_points(const Scene& scene, const VoxelGrid& grid, const Voxel
         const std::uint32_t o = grid.original(k);
         const Eigen::Vector3d x = (scene.xyz[o] - origin).cast<double>();
         const double t = tau(depth[o]);
-        const Eigen::Vector3d col = rgb ? Eigen::Vector3d(scene.rgb[o][0], scene.rgb[o][1],
-                                                          scene.rgb[o][2])
-                                        : Eigen::Vector3d::Zero();
+        const Eigen::Vector3d col =
+            rgb ? Eigen::Vector3d(scene.rgb[o][0], scene.rgb[o][1], scene.rgb[o][2])
+                : Eigen::Vector3d::Zero();
         double best = std::numeric_limits<double>::infinity();
         std::int32_t pick = own;
         for (const Candidate& q : cand) {

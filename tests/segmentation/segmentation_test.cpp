@@ -453,9 +453,9 @@ CreaseErrors crease_errors(const Scene& s, const Segmentation& seg, std::size_t 
     std::map<std::int32_t, std::size_t> count;
     for (std::size_t p = b; p < end; ++p) ++count[seg.segment[p]];
     const std::int32_t major =
-        std::max_element(count.begin(), count.end(),
-                         [](const auto& x, const auto& y) { return x.second < y.second; })
-            ->first;
+        std::max_element(count.begin(), count.end(), [](const auto& x, const auto& y) {
+          return x.second < y.second;
+        })->first;
     for (std::size_t p = b; p < end; ++p)
       if (seg.segment[p] != major) {
         ++e.wrong;

@@ -81,12 +81,12 @@ TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
   override_from_env("SCENELAB_SIM_REGION_STEP", params.voxel_merge_region_step);   // metres
   override_from_env("SCENELAB_SIM_SPLIT_STEP", params.voxel_split_step);           // metres, 0: off
   override_from_env("SCENELAB_SIM_SPLIT_CUT", params.voxel_split_cut_smoothness);  // weight, 0: off
-  override_from_env("SCENELAB_SIM_SPLIT_TILT", params.voxel_split_tilt_deg);  // degrees, 0: off
-  override_from_env("SCENELAB_SIM_SLAB_EDGE", params.voxel_slab_edge);        // metres, 0: off
+  override_from_env("SCENELAB_SIM_SPLIT_TILT", params.voxel_split_tilt_deg);    // degrees, 0: off
+  override_from_env("SCENELAB_SIM_SLAB_EDGE", params.voxel_slab_edge);          // metres, 0: off
   override_from_env("SCENELAB_SIM_BORDER_POINTS", params.voxel_border_points);  // 0: off
   override_from_env("SCENELAB_SIM_BORDER_COLOUR", params.voxel_border_colour_weight);
   override_from_env("SCENELAB_SIM_BORDER_KEEP", params.voxel_border_keep);
-  override_from_env("SCENELAB_SIM_LEFTOVER_GAP", params.voxel_leftover_gap);  // metres
+  override_from_env("SCENELAB_SIM_LEFTOVER_GAP", params.voxel_leftover_gap);           // metres
   override_from_env("SCENELAB_SIM_LEFTOVER_FLUSH", params.voxel_leftover_flush_size);  // points
   for (const char* kind : {"office", "home"})
     for (std::uint64_t seed : seeds) {
