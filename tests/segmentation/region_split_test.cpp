@@ -544,6 +544,50 @@ TEST(VoxelSlabEdge, NotUnderATopInFrontOfIt) {
   EXPECT_GT(static_cast<double>(in) / total, 0.9);
 }
 
+TEST(VoxelSlabEdge, NotForATopWithFewerThanAThirdOfItsClaimsPoints) {
+  // A 12 cm deep top (z = 0.75) sampled once per 1.5 cm voxel (640 points, blue so that the
+  // leftover merge keeps it apart) over a front sampled every 2.5 mm (76,800 points): the front's
+  // band under the crease holds thousands of points, more than three times the top's, so the top
+  // takes none (a cluttered or sparsely seen top is not trusted with more than 3 times itself).
+  // With the top sampled every 5 mm (5,760 points) the band joins it.
+  auto scene = [](float top_step) {
+    Scene s;
+    s.sensor_origin = Eigen::Vector3d(0.6, -1.6, 1.8);
+    std::uint64_t k = 0;
+    const int nx = static_cast<int>(std::lround(1.2f / top_step));
+    const int ny = static_cast<int>(std::lround(0.12f / top_step));
+    for (int i = 0; i < nx; ++i)
+      for (int j = 0; j < ny; ++j, ++k) {
+        s.xyz.emplace_back(0.5f * top_step + top_step * static_cast<float>(i),
+                           0.5f * top_step + top_step * static_cast<float>(j),
+                           0.75f + noise(k, 0.001f));
+        s.rgb.push_back(Rgb{60, 60, 160});
+      }
+    for (int i = 0; i < 480; ++i)
+      for (int j = 0; j < 160; ++j, ++k) {
+        s.xyz.emplace_back(0.00125f + 0.0025f * static_cast<float>(i), noise(k, 0.001f),
+                           0.74875f - 0.0025f * static_cast<float>(j));
+        s.rgb.push_back(Rgb{140, 110, 80});
+      }
+    return s;
+  };
+  const auto top_of = [](const Eigen::Vector3f& x) { return x.z() > 0.745f && x.y() > 0.05f; };
+  for (const float step : {0.015f, 0.005f}) {
+    const Scene s = scene(step);
+    const Segmentation seg = segment_scene(s, SegmentationParams::fused_scene());
+    check_coverage(s, seg);
+    const std::int32_t top = majority_segment(s, seg, top_of);
+    const std::int32_t front = majority_segment(s, seg, front_middle);
+    ASSERT_NE(top, front) << step;
+    if (step > 0.01f) {
+      EXPECT_LT(seg.segment_size[static_cast<std::size_t>(top)], 1000) << "the sparse top";
+      EXPECT_GT(front_share_in(s, seg, front, 0.725f, 0.745f), 0.9) << "kept by the front";
+    } else {
+      EXPECT_GT(front_share_in(s, seg, top, 0.725f, 0.745f), 0.9) << "joins the dense top";
+    }
+  }
+}
+
 TEST(VoxelSlabEdge, BadParameters) {
   expect_rejected(slab(), &SegmentationParams::voxel_slab_edge, {-0.01, 0.2});
   for (const Eigen::Vector3d& up :
