@@ -1640,13 +1640,6 @@ void move_slab_edges(const Voxels& vx, const SegmentationParams& params,
   }
 }
 
-/// Border points (SegmentationParams::voxel_border_points): every point of a voxel with a
-/// neighbour of another segment goes to the candidate segment (its voxel's and its neighbours') of
-/// least cost: squared distance to the candidate's local plane in units of tau(d), plus the colour
-/// weight times its squared colour distance to the candidate's local mean colour in units of
-/// voxel_colour_distance, less voxel_border_keep for its own voxel's segment. The local plane and
-/// colour come from the candidate's voxels within two hops, the point's own voxel left out (it is
-/// the mixed one). Voxel labels are not changed; only `rank` (per point) is.
 /// The normal of a border point's candidate near it: the plane fit to its support voxels'
 /// centroids when they spread in two directions, else (fewer than 4 voxels, or on a line: a
 /// strip one voxel wide, whose fitted normal could be any direction across it) their mean voxel
@@ -1668,6 +1661,13 @@ Eigen::Vector3d local_normal(const PlaneSums& sums, const Eigen::Vector3d& mean)
   return n.dot(sums.nsum) < 0.0 ? Eigen::Vector3d(-n) : n;
 }
 
+/// Border points (SegmentationParams::voxel_border_points): every point of a voxel with a
+/// neighbour of another segment goes to the candidate segment (its voxel's and its neighbours') of
+/// least cost: squared distance to the candidate's local plane in units of tau(d), plus the colour
+/// weight times its squared colour distance to the candidate's local mean colour in units of
+/// voxel_colour_distance, less voxel_border_keep for its own voxel's segment. The local plane and
+/// colour come from the candidate's voxels within two hops, the point's own voxel left out (it is
+/// the mixed one). Voxel labels are not changed; only `rank` (per point) is.
 void refine_border_points(const Scene& scene, const VoxelGrid& grid, const Voxels& vx,
                           const std::vector<float>& depth, const SegmentationParams& params,
                           const Tolerance& tau, const Eigen::Vector3f& origin,
