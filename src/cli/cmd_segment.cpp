@@ -37,6 +37,8 @@ struct SegmentOptions {
   bool no_border_points = false;
   double voxel_border_colour_weight = SegmentationParams{}.voxel_border_colour_weight;
   double voxel_border_keep = SegmentationParams{}.voxel_border_keep;
+  int voxel_max_segments = SegmentationParams{}.voxel_max_segments;
+  double voxel_max_segments_risk = SegmentationParams{}.voxel_max_segments_risk;
   std::vector<double> up{SegmentationParams{}.up.x(), SegmentationParams{}.up.y(),
                          SegmentationParams{}.up.z()};
 };
@@ -74,6 +76,8 @@ void run(const SegmentOptions& o) {
   params.voxel_border_points = !o.no_border_points;
   params.voxel_border_colour_weight = o.voxel_border_colour_weight;
   params.voxel_border_keep = o.voxel_border_keep;
+  params.voxel_max_segments = o.voxel_max_segments;
+  params.voxel_max_segments_risk = o.voxel_max_segments_risk;
   params.up = Eigen::Vector3d(o.up[0], o.up[1], o.up[2]);
   SegmentGraphParams graph_params;
   graph_params.context_range =
@@ -151,6 +155,12 @@ const Registration kSegment{
       cmd->add_option("--border-keep", o->voxel_border_keep,
                       "a border point leaves its voxel's segment only for a cost lower by more "
                       "than this (voxels method)");
+      cmd->add_option("--max-segments", o->voxel_max_segments,
+                      "while more segments remain, the least risky joins are made (voxels "
+                      "method; 0: no cap)");
+      cmd->add_option("--max-segments-risk", o->voxel_max_segments_risk,
+                      "no such join may make more than this share of its host's own points "
+                      "(voxels method; inf: a hard cap)");
       cmd->add_option("--up", o->up,
                       "X Y Z: the world's up direction, used by the slab edges only (voxels "
                       "method; default 0 0 1; an upright camera's optical frame: 0 -1 0)")

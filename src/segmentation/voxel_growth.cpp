@@ -15,6 +15,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <queue>
 #include <tuple>
 #include <unordered_map>
 
@@ -1310,6 +1311,190 @@ std::vector<std::uint32_t> merge_leftovers(const Voxels& vx, const std::vector<s
   return parent;
 }
 
+/// The segment cap (SegmentationParams::voxel_max_segments): while more than max segments hold
+/// voxels, the join of least risk is made. The risk of segment a joining segment b is the share
+/// of b's own points (before the cap's joins) that all of b's joined points would make, a's
+/// included: a join can spoil b's purity by at most that much, and pieces of small things are
+/// best hidden in big ones. b may be adjacent to a, or within kCapGap of it (voxel centroids)
+/// when a continues b's surface there (normals within voxel_local_angle_deg, centroids within
+/// tau(d) of each other's plane) and their mean colours pass the merge pass's limits: a piece of
+/// a wall or a shelf board cut off by an occlusion. Keys only grow as hosts take joins, so a
+/// popped key is checked against the current one and queued again when stale. A segment with no
+/// candidate stays, and no join of risk above voxel_max_segments_risk is made (the cap can then
+/// be missed). Returns the union-find parent array over ranks.
+std::vector<std::uint32_t> cap_segments(const Voxels& vx, const std::vector<std::int32_t>& label,
+                                        int num_ranks, const SegmentationParams& params,
+                                        const Tolerance& tau) {
+  const auto nr = static_cast<std::size_t>(num_ranks);
+  std::vector<std::uint32_t> parent(nr);
+  std::iota(parent.begin(), parent.end(), 0u);
+  const int max = params.voxel_max_segments;
+  if (max <= 0) return parent;
+  std::vector<std::int64_t> points(nr, 0);
+  for (std::size_t c = 0; c < vx.size(); ++c)
+    if (label[c] != kNone) points[static_cast<std::size_t>(label[c])] += vx.count[c];
+  int live = 0;
+  for (std::size_t r = 0; r < nr; ++r) live += points[r] > 0 ? 1 : 0;
+  if (live <= max) return parent;
+  // Only segments of fewer points than this look for hosts beyond their border (the search's
+  // cost), and only within this many metres.
+  constexpr std::int64_t kNearSize = 5000;
+  constexpr double kCapGap = 0.1;
+  const Eigen::Vector3f origin = vx.centroid[0];
+  const bool colour = !vx.colour.empty();
+  std::vector<double> voxels(nr, 0.0), depth_sum(nr, 0.0);
+  std::vector<Eigen::Vector3d> colour_sum(colour ? nr : 0, Eigen::Vector3d::Zero()),
+      normal_sum(nr, Eigen::Vector3d::Zero()), centroid_sum(nr, Eigen::Vector3d::Zero());
+  for (std::size_t c = 0; c < vx.size(); ++c) {
+    if (label[c] == kNone) continue;
+    const auto l = static_cast<std::size_t>(label[c]);
+    voxels[l] += 1.0;
+    if (colour) colour_sum[l] += vx.colour[c].cast<double>();
+    normal_sum[l] += vx.normal[c].cast<double>();
+    centroid_sum[l] += (vx.centroid[c] - origin).cast<double>();
+    depth_sum[l] += vx.depth[c];
+  }
+  // Links from each segment to the others: adjacent (voxel pairs of the 26-neighbourhood) or near
+  // (voxel pairs within the gap, with the sums of the other segment's voxel centroids and normals
+  // over them for the surface test).
+  struct Link {
+    std::uint32_t to = 0;
+    bool near = false;
+    int pairs = 0;
+    Eigen::Vector3d xsum = Eigen::Vector3d::Zero(), nsum = Eigen::Vector3d::Zero();
+  };
+  std::vector<std::vector<Link>> links(nr);
+  auto collect = [&](std::unordered_map<std::uint64_t, Link>& pairs, std::int32_t a,
+                     std::uint32_t t, bool near) {
+    const std::int32_t b = label[t];
+    if (b == kNone || a == b) return;
+    Link& lk = pairs[pair_key(a, b)];
+    lk.to = static_cast<std::uint32_t>(b);
+    lk.near = near;
+    ++lk.pairs;
+    if (near) {
+      lk.xsum += (vx.centroid[t] - origin).cast<double>();
+      lk.nsum += vx.normal[t].cast<double>();
+    }
+  };
+  auto add_links = [&](const std::unordered_map<std::uint64_t, Link>& pairs) {
+    for (const auto& [key, lk] : pairs) links[key >> 32].push_back(lk);
+  };
+  {
+    std::unordered_map<std::uint64_t, Link> pairs;
+    for (std::size_t s = 0; s < vx.size(); ++s) {
+      const std::int32_t a = label[s];
+      if (a == kNone) continue;
+      for (std::uint32_t k = vx.nb_begin[s]; k < vx.nb_begin[s + 1]; ++k)
+        collect(pairs, a, vx.nb[k], false);
+    }
+    add_links(pairs);
+  }
+  {
+    std::vector<std::uint32_t> labelled;
+    for (std::size_t c = 0; c < vx.size(); ++c)
+      if (label[c] != kNone) labelled.push_back(static_cast<std::uint32_t>(c));
+    VoxelGrid grid;
+    grid.build(vx.centroid, labelled, static_cast<float>(kCapGap));
+    const auto g = static_cast<float>(kCapGap), g2 = g * g;
+    const Eigen::Vector3f rr(g, g, g);
+    std::unordered_map<std::uint64_t, Link> pairs;
+    for (std::size_t s = 0; s < vx.size(); ++s) {
+      const std::int32_t a = label[s];
+      if (a == kNone || points[static_cast<std::size_t>(a)] >= kNearSize) continue;
+      const Eigen::Vector3f& p = vx.centroid[s];
+      grid.for_each_cell(p - rr, p + rr, [&](std::uint32_t cell) {
+        for (std::uint32_t k = grid.cell_begin(cell); k < grid.cell_end(cell); ++k)
+          if ((grid.position(k) - p).squaredNorm() <= g2) collect(pairs, a, grid.original(k), true);
+      });
+    }
+    add_links(pairs);
+  }
+  const double c_merge2 = params.voxel_merge_colour_distance * params.voxel_merge_colour_distance;
+  const double chroma = params.voxel_merge_chroma_distance;
+  auto colours_match = [&](std::uint32_t ra, std::uint32_t rb) {
+    if (!colour) return true;
+    const Eigen::Vector3d ca = colour_sum[ra] / voxels[ra], cb = colour_sum[rb] / voxels[rb];
+    if (c_merge2 > 0.0 && (ca - cb).squaredNorm() > c_merge2) return false;
+    return !(chroma > 0.0 && chroma_distance(ca, cb) > chroma);
+  };
+  const double cos_surface = std::cos(params.voxel_local_angle_deg * M_PI / 180);
+  const std::vector<std::int64_t> own = points;
+  std::vector<std::int64_t> joined(nr, 0);
+  std::vector<Link> to;
+  // ra's host of least risk (ra itself when it has none) and that risk.
+  auto best_host = [&](std::uint32_t ra, double& risk) {
+    to.clear();
+    for (const Link& lk : links[ra]) {
+      Link l = lk;
+      l.to = find_root(parent, lk.to);
+      if (l.to != ra) to.push_back(l);
+    }
+    std::sort(to.begin(), to.end(), [](const Link& x, const Link& y) { return x.to < y.to; });
+    const Eigen::Vector3d na = normal_sum[ra].normalized(), xa = centroid_sum[ra] / voxels[ra];
+    const double tau_a = tau(static_cast<float>(depth_sum[ra] / voxels[ra]));
+    std::uint32_t best = ra;
+    risk = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < to.size();) {
+      const std::uint32_t rb = to[i].to;
+      bool adjacent = false;
+      int n = 0;
+      Eigen::Vector3d xb = Eigen::Vector3d::Zero(), nb = Eigen::Vector3d::Zero();
+      for (; i < to.size() && to[i].to == rb; ++i) {
+        if (!to[i].near) adjacent = true;
+        n += to[i].near ? to[i].pairs : 0;
+        xb += to[i].xsum;
+        nb += to[i].nsum;
+      }
+      const double r = static_cast<double>(joined[rb] + points[ra]) / static_cast<double>(own[rb]);
+      if (!(r < risk)) continue;
+      if (!adjacent) {
+        xb /= n;
+        nb.normalize();
+        if (!(na.dot(nb) > cos_surface && std::abs(nb.dot(xa - xb)) < tau_a &&
+              std::abs(na.dot(xa - xb)) < tau_a && colours_match(ra, rb)))
+          continue;
+      }
+      risk = r;
+      best = rb;
+    }
+    return best;
+  };
+  using Entry = std::pair<double, std::uint32_t>;  // (risk, rank), least on top
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<>> queue;
+  for (std::size_t r = 0; r < nr; ++r) {
+    double risk = 0.0;
+    if (points[r] > 0 && best_host(static_cast<std::uint32_t>(r), risk) != r)
+      queue.emplace(risk, static_cast<std::uint32_t>(r));
+  }
+  while (live > max && !queue.empty()) {
+    const auto [popped, ra] = queue.top();
+    if (popped > params.voxel_max_segments_risk) break;  // every other join's risk is higher
+    queue.pop();
+    if (parent[ra] != ra) continue;
+    double risk = 0.0;
+    const std::uint32_t best = best_host(ra, risk);
+    if (best == ra) continue;
+    if (risk > popped) {  // its host took others since
+      queue.emplace(risk, ra);
+      continue;
+    }
+    parent[ra] = best;
+    joined[best] += points[ra];
+    points[best] += points[ra];
+    voxels[best] += voxels[ra];
+    if (colour) colour_sum[best] += colour_sum[ra];
+    normal_sum[best] += normal_sum[ra];
+    centroid_sum[best] += centroid_sum[ra];
+    depth_sum[best] += depth_sum[ra];
+    links[best].insert(links[best].end(), links[ra].begin(), links[ra].end());
+    links[ra].clear();
+    if (best_host(best, risk) != best) queue.emplace(risk, best);
+    --live;
+  }
+  return parent;
+}
+
 /// Absorption of unsettled voxels (absorb_rounds.hpp) scored by |n_S . (x - a_t)| / tau(d) +
 /// |colour - colour_t| / voxel_colour_distance for a settled neighbour t of segment S: the
 /// distance to S's plane (normal n_S) through t's anchor a_t, the grown voxel of S that t's chain
@@ -1801,6 +1986,10 @@ VoxelGrowth grow_voxels(const Scene& scene, const std::vector<std::uint32_t>& va
     y = find_root(parent, y);
   }
   parent = merge_leftovers(vx, label, num_ranks, params, tau, apart);
+  for (std::size_t c = 0; c < nv; ++c)
+    if (label[c] != kNone)
+      label[c] = static_cast<std::int32_t>(find_root(parent, static_cast<std::uint32_t>(label[c])));
+  parent = cap_segments(vx, label, num_ranks, params, tau);
   for (std::size_t c = 0; c < nv; ++c)
     if (label[c] != kNone)
       label[c] = static_cast<std::int32_t>(find_root(parent, static_cast<std::uint32_t>(label[c])));

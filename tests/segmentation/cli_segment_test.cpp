@@ -166,6 +166,38 @@ TEST(CliSegment, UpSlabEdgeAndBorderPoints) {
   EXPECT_FALSE(fs::exists(dir.path() / "c"));
 }
 
+TEST(CliSegment, MaxSegments) {
+  test::TempDir dir;
+  const std::string in = write_fused_room(dir);
+  const std::string opts = "' --json --voxel-size 0.04 --voxel-min-segment-size 30";
+  const Scene fused = read_scene_bundle(dir.path() / "fused");
+  SegmentationParams prm;
+  prm.voxel_size = 0.04;
+  prm.voxel_min_segment_size = 30;
+  const int segments = segment_scene(fused, prm).num_segments;
+  ASSERT_GE(segments, 4);
+  // A hard cap at half the count: the CLI's labels are segment_scene's with it, and fewer.
+  const int cap = segments / 2;
+  CliResult r = run_cli("segment " + in + " --out '" + (dir.path() / "a").string() + opts +
+                        " --max-segments " + std::to_string(cap) + " --max-segments-risk inf");
+  ASSERT_EQ(r.code, 0) << r.err;
+  prm.voxel_max_segments = cap;
+  prm.voxel_max_segments_risk = std::numeric_limits<double>::infinity();
+  const Segmentation capped = segment_scene(fused, prm);
+  EXPECT_LE(capped.num_segments, cap);
+  EXPECT_EQ(nlohmann::json::parse(r.out)["segments"].get<int>(), capped.num_segments);
+  EXPECT_EQ(read_scene_bundle(dir.path() / "a").segment, capped.segment);
+  for (const auto& [bad, name] :
+       {std::pair<std::string, std::string>{" --max-segments -1", "voxel_max_segments"},
+        {" --max-segments-risk -0.5", "voxel_max_segments_risk"}}) {
+    r = run_cli("segment " + in + " --out '" + (dir.path() / "b").string() + opts + bad);
+    EXPECT_EQ(r.code, 1) << bad;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_NE(r.err.find(name), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir.path() / "b"));
+  }
+}
+
 TEST(CliSegment, AllNaNCloudIsATypedError) {
   test::TempDir dir;
   Scene s;

@@ -11,6 +11,7 @@
 #include <map>
 #include <ostream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "scenelab/core/scene.hpp"
@@ -84,6 +85,49 @@ inline std::size_t dump_impure_segments(const sim::RoomModel& room, const Scene&
     }
   }
   return lost;
+}
+
+/// Writes one line per segment, smallest first: its points, its majority part, that part's share
+/// of it, the part's points in the scene and how many segments the part is the majority of (the
+/// small segments that a count limit would have to merge, and what they are).
+inline void dump_segment_majorities(const sim::RoomModel& room, const Scene& scene,
+                                    const Segmentation& seg, const std::vector<std::int32_t>& part,
+                                    std::ostream& out) {
+  std::map<std::int32_t, std::int32_t> piece_of_part;
+  std::map<std::int32_t, int> part_points;
+  for (std::size_t p = 0; p < scene.size(); ++p)
+    if (part[p] != kNone) {
+      piece_of_part.emplace(part[p], scene.segment[p]);
+      ++part_points[part[p]];
+    }
+  std::vector<std::map<std::int32_t, int>> comp(static_cast<std::size_t>(seg.num_segments));
+  for (std::size_t p = 0; p < scene.size(); ++p)
+    if (seg.segment[p] != kNone && part[p] != kNone)
+      ++comp[static_cast<std::size_t>(seg.segment[p])][part[p]];
+  std::vector<std::tuple<int, std::int32_t, int>> rows;  // (total, majority part, its points)
+  std::map<std::int32_t, int> majority_of;
+  for (const auto& c : comp) {
+    int total = 0, best = 0;
+    std::int32_t best_part = kNone;
+    for (const auto& [pt, n] : c) {
+      total += n;
+      if (n > best) best = n, best_part = pt;
+    }
+    rows.emplace_back(total, best_part, best);
+    if (best_part != kNone) ++majority_of[best_part];
+  }
+  std::sort(rows.begin(), rows.end());
+  out << std::fixed << std::setprecision(3);
+  for (const auto& [total, pt, best] : rows) {
+    if (pt == kNone) continue;
+    const sim::Piece& piece = room.pieces[static_cast<std::size_t>(piece_of_part.at(pt))];
+    out << "  " << std::setw(7) << total << " "
+        << room.objects[static_cast<std::size_t>(piece.instance)].kind << "#" << piece.instance
+        << "/"
+        << (piece.label >= 0 ? room.labels.names[static_cast<std::size_t>(piece.label)] : "-")
+        << " " << static_cast<double>(best) / total << " part " << part_points.at(pt) << " in "
+        << majority_of.at(pt) << "\n";
+  }
 }
 
 }  // namespace scenelab::testing

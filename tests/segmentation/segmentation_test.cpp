@@ -665,6 +665,16 @@ TEST(VoxelSegmentation, BadParameters) {
   prm = SegmentationParams::fused_scene();
   prm.voxel_border_keep = 101.0;
   EXPECT_THROW(segment_scene(s, prm), InvalidArgument);
+  prm = SegmentationParams::fused_scene();
+  prm.voxel_max_segments = -1;
+  EXPECT_THROW(segment_scene(s, prm), InvalidArgument);
+  prm = SegmentationParams::fused_scene();
+  prm.voxel_max_segments_risk = -0.01;
+  EXPECT_THROW(segment_scene(s, prm), InvalidArgument);
+  prm.voxel_max_segments_risk = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(segment_scene(s, prm), InvalidArgument);
+  prm.voxel_max_segments_risk = std::numeric_limits<double>::infinity();  // a hard cap
+  EXPECT_NO_THROW(segment_scene(s, prm));
 }
 
 /// A 1.2 m x 1.2 m grey floor (z = 0, points every 5 mm) with a 15 cm x 15 cm piece (900 points,
@@ -712,6 +722,114 @@ TEST(VoxelSegmentation, LeftoverGapJoinsAPieceOfTheSurfaceBeyondAShadow) {
   const Scene lifted = floor_with_cut_off_piece(0.02f, piece);
   const Segmentation up = segment_scene(lifted, prm);
   EXPECT_NE(up.segment[piece], up.segment[0]);
+}
+
+/// The segment cap's scene: floor_with_cut_off_piece's floor and piece (flat), four flush patches
+/// of four colours on the floor (squares of 20, 24, 28 and 32 points a side, every 5 mm), and a
+/// grey piece 70 cm beyond the floor's edge (30 x 30 points). `index` receives a point of each
+/// (near the patches' centres):
+/// the patches smallest first, then the cut-off piece, then the far piece.
+Scene floor_with_patches(std::vector<std::size_t>& index) {
+  std::size_t piece = 0;
+  Scene s = floor_with_cut_off_piece(0.0f, piece);
+  const int side[4] = {20, 24, 28, 32};
+  const float x0[4] = {0.2f, 0.2f, 0.7f, 0.7f}, y0[4] = {0.4f, 0.8f, 0.4f, 0.8f};
+  const Rgb colour[4] = {Rgb{200, 40, 40}, Rgb{40, 40, 200}, Rgb{40, 180, 40}, Rgb{220, 200, 40}};
+  index.assign(6, 0);
+  for (int k = 0; k < 4; ++k)
+    for (std::size_t p = 0; p < s.size(); ++p) {
+      const Eigen::Vector3f& q = s.xyz[p];
+      if (q.x() >= x0[k] && q.x() < x0[k] + 0.005f * side[k] && q.y() >= y0[k] &&
+          q.y() < y0[k] + 0.005f * side[k]) {
+        s.rgb[p] = colour[k];
+        if (index[static_cast<std::size_t>(k)] == 0 && q.x() >= x0[k] + 0.0025f * side[k] &&
+            q.y() >= y0[k] + 0.0025f * side[k])
+          index[static_cast<std::size_t>(k)] = p;  // near the patch's centre
+      }
+    }
+  index[4] = piece;
+  index[5] = s.size();
+  for (int i = 0; i < 30; ++i)
+    for (int j = 0; j < 30; ++j) {
+      s.xyz.emplace_back(1.9025f + 0.005f * i, 0.5025f + 0.005f * j, 0.0f);
+      s.rgb.push_back(Rgb{120, 120, 120});
+    }
+  return s;
+}
+
+TEST(VoxelSegmentation, SegmentCapJoinsTheLeastRiskyFirst) {
+  std::vector<std::size_t> at;
+  const Scene s = floor_with_patches(at);
+  SegmentationParams prm = SegmentationParams::fused_scene();
+  prm.voxel_border_points = false;  // segment sizes are then the cap's voxel-level sizes
+  prm.voxel_max_segments = 0;
+  const Segmentation off = segment_scene(s, prm);
+  check_coverage(s, off);
+  // The floor, the four patches, the cut-off piece and the far piece: seven segments.
+  ASSERT_EQ(off.num_segments, 7);
+  const std::int32_t floor = off.segment[0];
+  std::vector<int> size;
+  for (std::size_t p : at) {
+    ASSERT_NE(off.segment[p], floor);
+    size.push_back(off.segment_size[static_cast<std::size_t>(off.segment[p])]);
+  }
+  ASSERT_TRUE(std::is_sorted(size.begin(), size.begin() + 4));
+  const double floor_size = off.segment_size[static_cast<std::size_t>(floor)];
+  auto joined = [&](const Segmentation& seg) {
+    std::vector<bool> j;
+    for (std::size_t p : at) j.push_back(seg.segment[p] == seg.segment[0]);
+    return j;
+  };
+  // A cap of five, no risk limit: the two patches of least risk (the smallest: one host) join
+  // the floor. A patch joins nothing else: every other segment is beyond its border.
+  prm.voxel_max_segments = 5;
+  prm.voxel_max_segments_risk = std::numeric_limits<double>::infinity();
+  Segmentation seg = segment_scene(s, prm);
+  check_coverage(s, seg);
+  EXPECT_EQ(seg.num_segments, 5);
+  EXPECT_EQ(joined(seg), (std::vector<bool>{true, true, false, false, false, false}));
+  // A cap of one: everything joins the floor but the far piece, which has no candidate (the
+  // cut-off piece joins across its 4.5 cm shadow, as it continues the floor's plane and colour).
+  prm.voxel_max_segments = 1;
+  seg = segment_scene(s, prm);
+  EXPECT_EQ(seg.num_segments, 2);
+  EXPECT_EQ(joined(seg), (std::vector<bool>{true, true, true, true, true, false}));
+  // A risk limit just above the first two joins' (their points over the floor's) allows those
+  // two and no more, whatever the cap.
+  prm.voxel_max_segments_risk = (size[0] + size[1] + 0.5) / floor_size;
+  seg = segment_scene(s, prm);
+  EXPECT_EQ(seg.num_segments, 5);
+  EXPECT_EQ(joined(seg), (std::vector<bool>{true, true, false, false, false, false}));
+  // The default limit (0.02) on this floor: the joins in order while their sum stays within it.
+  prm.voxel_max_segments_risk = SegmentationParams{}.voxel_max_segments_risk;
+  seg = segment_scene(s, prm);
+  int expect = 0;
+  for (double sum = 0.0;
+       expect < 5 &&
+       (sum + size[static_cast<std::size_t>(expect)]) / floor_size <= prm.voxel_max_segments_risk;
+       ++expect)
+    sum += size[static_cast<std::size_t>(expect)];
+  ASSERT_GT(expect, 0);
+  ASSERT_LT(expect, 5);
+  EXPECT_EQ(seg.num_segments, 7 - expect);
+  // A cut-off piece of another colour does not join across the shadow.
+  Scene red = s;
+  for (std::size_t p = 0; p < s.size(); ++p)
+    if (s.xyz[p].x() >= 0.645f && s.xyz[p].x() < 0.795f && s.xyz[p].y() < 0.15f)
+      red.rgb[p] = Rgb{200, 40, 40};
+  prm.voxel_max_segments_risk = std::numeric_limits<double>::infinity();
+  seg = segment_scene(red, prm);
+  EXPECT_EQ(seg.num_segments, 3);
+  EXPECT_EQ(joined(seg), (std::vector<bool>{true, true, true, true, false, false}));
+  // The default cap (120) leaves this scene as it is.
+  EXPECT_EQ(segment_scene(s, SegmentationParams::fused_scene()).num_segments,
+            segment_scene(s,
+                          [] {
+                            SegmentationParams p = SegmentationParams::fused_scene();
+                            p.voxel_max_segments = 0;
+                            return p;
+                          }())
+                .num_segments);
 }
 
 /// Two 15 cm x 15 cm patches side by side in one plane (z = 0, points every 5 mm, 900 each), one

@@ -12,7 +12,10 @@
 // SCENELAB_SIM_LEFTOVER_GAP=<metres> with voxel_leftover_gap, SCENELAB_SIM_LEFTOVER_FLUSH=<points>
 // with voxel_leftover_flush_size, SCENELAB_SIM_SLAB_EDGE=<metres> with voxel_slab_edge (0: off),
 // SCENELAB_SIM_BORDER_POINTS=0 without the border points, SCENELAB_SIM_BORDER_COLOUR=<weight> and
-// SCENELAB_SIM_BORDER_KEEP=<cost> with voxel_border_colour_weight and voxel_border_keep.
+// SCENELAB_SIM_BORDER_KEEP=<cost> with voxel_border_colour_weight and voxel_border_keep,
+// SCENELAB_SIM_MAX_SEGMENTS=<count> (0: no cap) and SCENELAB_SIM_MAX_SEGMENTS_RISK=<share> (inf: a
+// hard cap) with the segment cap, SCENELAB_SIM_MIN_SIZE=<points> with voxel_min_segment_size;
+// SCENELAB_SIM_DUMP=2 prints every segment's majority part instead of the impure segments.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -88,6 +91,9 @@ TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
   override_from_env("SCENELAB_SIM_BORDER_KEEP", params.voxel_border_keep);
   override_from_env("SCENELAB_SIM_LEFTOVER_GAP", params.voxel_leftover_gap);           // metres
   override_from_env("SCENELAB_SIM_LEFTOVER_FLUSH", params.voxel_leftover_flush_size);  // points
+  override_from_env("SCENELAB_SIM_MAX_SEGMENTS", params.voxel_max_segments);           // 0: no cap
+  override_from_env("SCENELAB_SIM_MIN_SIZE", params.voxel_min_segment_size);
+  override_from_env("SCENELAB_SIM_MAX_SEGMENTS_RISK", params.voxel_max_segments_risk);
   for (const char* kind : {"office", "home"})
     for (std::uint64_t seed : seeds) {
       const testing::SimScene sim_scene = testing::capture_sim_scene(kind, seed);
@@ -130,6 +136,8 @@ TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
         std::cout << "\n";
         EXPECT_LE(static_cast<double>(lost), (1.0 - q.pure_point_fraction) * s.size() + 1.0);
       }
+      if (dump != nullptr && *dump == '2')
+        testing::dump_segment_majorities(room, s, seg, truth, std::cout);
       sum_pure += q.pure_point_fraction;
       pooled_pure += q.pure_point_fraction * static_cast<double>(q.points);
       pooled_points += static_cast<double>(q.points);
@@ -138,7 +146,8 @@ TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
       // Regression floors, per scene 0.01 below the measured pure-point share (session 9, with
       // the border points: office 0.976, 0.967, 0.977; home 0.9415, 0.958, 0.921: target 0.95;
       // session 8 office 0.972, 0.966, 0.973, home 0.943, 0.958, 0.924) and UE (<= 0.047);
-      // segment counts measured 47-138 (target 30-120; home 1 is above it). With the tilt band
+      // segment counts measured 47-132 (target 30-120; home 1 is above it, 138 before the
+      // segment cap of session 10). With the tilt band
       // (SCENELAB_SIM_SPLIT_TILT=8, off by default) more segments: docs/results.md.
       const bool office = std::string(kind) == "office";
       const double measured[2][3] = {{0.976, 0.967, 0.977}, {0.941, 0.958, 0.921}};
@@ -146,7 +155,7 @@ TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
           << kind << " seed " << seed;
       EXPECT_LT(q.under_segmentation_error, 0.055) << kind << " seed " << seed;
       EXPECT_GE(seg.num_segments, 40) << kind << " seed " << seed;
-      EXPECT_LE(seg.num_segments, office ? 125 : 140) << kind << " seed " << seed;
+      EXPECT_LE(seg.num_segments, office ? 125 : 135) << kind << " seed " << seed;
     }
   std::cout << "mean pure-point share " << sum_pure / scenes << ", pooled over the scenes' points "
             << pooled_pure / pooled_points << "\n";

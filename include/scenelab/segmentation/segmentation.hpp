@@ -298,6 +298,21 @@ struct SegmentationParams {
   double voxel_border_colour_weight = 2.0;
   /// In [0, 100], in the cost's units.
   double voxel_border_keep = 0.5;
+  /// Session 10: the segment cap (0: none), after the leftover merge and before the border points
+  /// (which can only shrink segments; the slab edges only move voxels between them). While more
+  /// than this many segments hold voxels, the join of least risk is made: the risk of a joining b
+  /// is the share of b's own points that all the cap's joins into b would make, a's included (at
+  /// most that much of b's purity is at stake). b is adjacent to a, or within 10 cm of it where a
+  /// continues b's surface and their mean colours pass the merge pass's limits (a piece of a wall
+  /// cut off by an occlusion). 120: the paper's fused scenes had about 50 segments, and the
+  /// inference's cost grows with segments and edges.
+  int voxel_max_segments = 120;
+  /// ... but no join of risk above this is made, so the cap is missed rather than a segment
+  /// spoiled. 0.02 (as voxel_leftover_ratio's 1/50). With no limit (infinity: a hard cap) the cap
+  /// held on every simulated scene, but cost a held-out scene 0.032 of pure share and a tuning
+  /// scene 0.012, by tipping segments that were already a few percent impure (docs/results.md,
+  /// "Session 10"). >= 0.
+  double voxel_max_segments_risk = 0.02;
   /// The world's up direction (voxel_slab_edge): +z, as in the simulator, the Cornell scenes and
   /// the usual robot map frame (REP 103). Set it for clouds in a camera frame (-y for an upright
   /// camera's optical frame). Any vector with finite components and a non-zero norm (normalized
