@@ -100,13 +100,14 @@ void build_voxels(const Scene& scene, const std::vector<std::uint32_t>& valid,
                 vx.nb.begin() + vx.nb_begin[c]);
 }
 
-/// Smallest eigenvector (oriented along `towards`), lambda_min / sum and lambda_min of the
+/// Smallest eigenvector (oriented along `towards`), lambda_min / sum and the eigenvalues of the
 /// covariance of m points given by s1 = sum(x), s2 = sum(x x^T) (x relative to any origin).
 struct PlaneFit {
   Eigen::Vector3d normal = Eigen::Vector3d::Zero();
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   double curvature = 1.0;
   double lambda_min = 0.0;
+  double lambda_mid = 0.0, lambda_max = 0.0;  ///< the other two eigenvalues (the spread)
   bool ok = false;
 };
 
@@ -127,6 +128,8 @@ PlaneFit fit_plane(const Eigen::Vector3d& s1, const Eigen::Matrix3d& s2, double 
   const double sum = ev.sum();
   f.curvature = sum > 0.0 ? ev[0] / sum : 0.0;
   f.lambda_min = ev[0];
+  f.lambda_mid = ev[1];
+  f.lambda_max = ev[2];
   f.ok = true;
   return f;
 }
@@ -317,8 +320,6 @@ std::uint32_t find_root(std::vector<std::uint32_t>& parent, std::uint32_t x) {
   return x;
 }
 
-/// Distance of two mean colours after scaling both to their mean brightness: the hue and saturation
-/// difference (a grey board on a cream wall), blind to shading (one wall lit and in shadow).
 /// One 64-bit key for the ordered pair of segments (a, b), both >= 0; unordered: (min, max).
 std::uint64_t pair_key(std::int32_t a, std::int32_t b) {
   return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) |
@@ -328,6 +329,8 @@ std::uint64_t unordered_pair_key(std::int32_t a, std::int32_t b) {
   return a < b ? pair_key(a, b) : pair_key(b, a);
 }
 
+/// Distance of two mean colours after scaling both to their mean brightness: the hue and saturation
+/// difference (a grey board on a cream wall), blind to shading (one wall lit and in shadow).
 double chroma_distance(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   const double la = a.norm(), lb = b.norm();
   if (!(la > 1e-6) || !(lb > 1e-6)) return 0.0;
@@ -1678,10 +1681,10 @@ void settle_small_segments(const Voxels& vx, const SegmentationParams& params, c
 /// the nearer plane; then, in one pass each and in this order, an R whose claimed voxels hold more
 /// than kMaxOfSide of its points keeps them all (it is a narrow face itself), and a top whose
 /// remaining claims exceed kMaxShare times its own points takes none (its voxels stay in R, also
-/// those that a second top claimed less closely). Then they are applied.
-void move_slab_edges(const Voxels& vx, const SegmentationParams& params,
-                     const Eigen::Vector3f& origin, std::vector<std::int32_t>& label,
-                     int num_ranks) {
+/// those that a second top claimed less closely). Then they are applied; returns the voxels moved.
+std::vector<std::uint32_t> move_slab_edges(const Voxels& vx, const SegmentationParams& params,
+                                           const Eigen::Vector3f& origin,
+                                           std::vector<std::int32_t>& label, int num_ranks) {
   constexpr double kUpCos = 0.9063;       // T's local plane within 25 degrees of up
   constexpr double kSideCos = 0.5;        // R's plane at least 60 degrees from up
   constexpr std::uint32_t kMinPairs = 5;  // border voxel pairs of a crease
@@ -1817,33 +1820,32 @@ void move_slab_edges(const Voxels& vx, const SegmentationParams& params,
   std::vector<std::int64_t> taken(nr, 0);
   for (std::size_t c = 0; c < nv; ++c)
     if (claim[c] != kNone) taken[static_cast<std::size_t>(claim[c])] += vx.count[c];
+  std::vector<std::uint32_t> moved;
   for (std::size_t c = 0; c < nv; ++c) {
     if (claim[c] == kNone) continue;
     const auto t = static_cast<std::size_t>(claim[c]);
-    if (static_cast<double>(taken[t]) <= kMaxShare * static_cast<double>(points[t]))
+    if (static_cast<double>(taken[t]) <= kMaxShare * static_cast<double>(points[t])) {
       label[c] = claim[c];
+      moved.push_back(static_cast<std::uint32_t>(c));
+    }
   }
+  return moved;
 }
 
 /// The normal of a border point's candidate near it: the plane fit to its support voxels'
 /// centroids when they spread in two directions, else (fewer than 4 voxels, or on a line: a
 /// strip one voxel wide, whose fitted normal could be any direction across it) their mean voxel
 /// normal; zero when that is zero too.
-Eigen::Vector3d local_normal(const PlaneSums& sums, const Eigen::Vector3d& mean) {
+Eigen::Vector3d local_normal(const PlaneSums& sums) {
   constexpr double kMinSpread = 0.05;  // second eigenvalue / largest below this: a line
   const double nlen = sums.nsum.norm();
   const Eigen::Vector3d fallback =
       nlen > 0.0 ? Eigen::Vector3d(sums.nsum / nlen) : Eigen::Vector3d::Zero();
   if (sums.m < 4.0) return fallback;
-  const Eigen::Matrix3d cov = sums.s2 / sums.m - mean * mean.transpose();
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
-  solver.computeDirect(cov);
-  const Eigen::Vector3d ev = solver.eigenvalues();
-  if (!(ev[1] >= kMinSpread * ev[2]) || !(ev[2] > 0.0)) return fallback;
-  Eigen::Vector3d n = solver.eigenvectors().col(0);
-  if (!n.allFinite() || !(n.norm() > 0.5)) return fallback;
-  n.normalize();
-  return n.dot(sums.nsum) < 0.0 ? Eigen::Vector3d(-n) : n;
+  const PlaneFit f = fit_plane(sums.s1, sums.s2, sums.m, sums.nsum);
+  if (!f.ok || !(f.lambda_mid >= kMinSpread * f.lambda_max) || !(f.lambda_max > 0.0))
+    return fallback;
+  return f.normal;
 }
 
 /// Border points (SegmentationParams::voxel_border_points): every point of a voxel with a
@@ -1909,7 +1911,7 @@ void refine_border_points(const Scene& scene, const VoxelGrid& grid, const Voxel
       for (Candidate& x : cand) {
         if (x.sums.m < 1.0) continue;
         x.mean = x.sums.s1 / x.sums.m;
-        x.normal = local_normal(x.sums, x.mean);
+        x.normal = local_normal(x.sums);
         if (rgb) x.colour /= x.sums.m;
         if (!(x.normal.squaredNorm() > 0.0)) x.sums.m = 0.0;  // no direction: not a candidate
       }
@@ -2000,14 +2002,10 @@ VoxelGrowth grow_voxels(const Scene& scene, const std::vector<std::uint32_t>& va
   // face flush with the panel below it belongs to the top), which the plane test would undo.
   if (params.voxel_border_points)
     refine_border_points(scene, grid, vx, depth, params, tau, origin, label, out.rank);
-  if (params.voxel_slab_edge > 0.0) {
-    const std::vector<std::int32_t> before = label;
-    move_slab_edges(vx, params, origin, label, num_ranks);
-    for (std::size_t s = 0; s < grid.size(); ++s) {
-      const std::uint32_t c = grid.cell_of(s);
-      if (label[c] != before[c]) out.rank[grid.original(s)] = label[c];
-    }
-  }
+  if (params.voxel_slab_edge > 0.0)
+    for (std::uint32_t c : move_slab_edges(vx, params, origin, label, num_ranks))
+      for (std::uint32_t k = grid.cell_begin(c); k < grid.cell_end(c); ++k)
+        out.rank[grid.original(k)] = label[c];
   return out;
 }
 
