@@ -5,6 +5,7 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <limits>
 
 #include "../../tests/segmentation/pcl_baselines.hpp"
 #include "../../tests/segmentation/synthetic_scene.hpp"
@@ -49,6 +50,16 @@ const Scene& sim_office() {
   static const Scene scene = [] {
     sim::SimParams sp;
     sp.kind = "office";
+    sp.seed = 1;
+    return sim::simulate_scene(sp);
+  }();
+  return scene;
+}
+
+const Scene& sim_home() {
+  static const Scene scene = [] {
+    sim::SimParams sp;
+    sp.kind = "home";
     sp.seed = 1;
     return sim::simulate_scene(sp);
   }();
@@ -159,6 +170,23 @@ BENCHMARK(BM_Scenelab_SimOffice_NoBorderPoints)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->Iterations(3);
+
+// Session 10: the segment cap on a scene above it (home seed 1: 138 segments without the cap,
+// 132 with the default risk limit, 120 with none).
+void BM_Scenelab_SimHome(benchmark::State& state) { run_scenelab(state, sim_home()); }
+void BM_Scenelab_SimHome_NoCap(benchmark::State& state) {
+  SegmentationParams p;
+  p.voxel_max_segments = 0;
+  run_scenelab(state, sim_home(), p);
+}
+void BM_Scenelab_SimHome_HardCap(benchmark::State& state) {
+  SegmentationParams p;
+  p.voxel_max_segments_risk = std::numeric_limits<double>::infinity();
+  run_scenelab(state, sim_home(), p);
+}
+BENCHMARK(BM_Scenelab_SimHome)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+BENCHMARK(BM_Scenelab_SimHome_NoCap)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+BENCHMARK(BM_Scenelab_SimHome_HardCap)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 
 }  // namespace
 }  // namespace scenelab

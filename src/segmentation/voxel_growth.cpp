@@ -1342,7 +1342,7 @@ std::vector<std::uint32_t> cap_segments(const Voxels& vx, const std::vector<std:
   // Only segments of fewer points than this look for hosts beyond their border (the search's
   // cost), and only within this many metres.
   constexpr std::int64_t kNearSize = 5000;
-  constexpr double kCapGap = 0.1;
+  constexpr double kCapGap = 0.06;
   const Eigen::Vector3f origin = vx.centroid[0];
   const bool colour = !vx.colour.empty();
   std::vector<double> voxels(nr, 0.0), depth_sum(nr, 0.0);

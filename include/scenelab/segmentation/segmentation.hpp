@@ -302,7 +302,7 @@ struct SegmentationParams {
   /// (which can only shrink segments; the slab edges only move voxels between them). While more
   /// than this many segments hold voxels, the join of least risk is made: the risk of a joining b
   /// is the share of b's own points that all the cap's joins into b would make, a's included (at
-  /// most that much of b's purity is at stake). b is adjacent to a, or within 10 cm of it where a
+  /// most that much of b's purity is at stake). b is adjacent to a, or within 6 cm of it where a
   /// continues b's surface and their mean colours pass the merge pass's limits (a piece of a wall
   /// cut off by an occlusion). 120: the paper's fused scenes had about 50 segments, and the
   /// inference's cost grows with segments and edges.
