@@ -309,7 +309,7 @@ struct SegmentationParams {
   int voxel_max_segments = 120;
   /// ... but no join of risk above this is made, so the cap is missed rather than a segment
   /// spoiled. 0.02 (as voxel_leftover_ratio's 1/50). With no limit (infinity: a hard cap) the cap
-  /// held on every simulated scene, but cost a held-out scene 0.032 of pure share and a tuning
+  /// held on every simulated scene, but cost a held-out scene 0.048 of pure share and a tuning
   /// scene 0.012, by tipping segments that were already a few percent impure (docs/results.md,
   /// "Session 10"). >= 0.
   double voxel_max_segments_risk = 0.02;
