@@ -2,8 +2,8 @@
 // points -> voxels (centroid, mean camera distance and direction) -> PCA normals over the voxel
 // centroids in a depth-scaled ball -> region growing over 26-adjacent voxels (flattest seeds first)
 // -> split of grown regions made of two parallel surfaces -> merge pass over adjacent segments ->
-// small-segment policy -> leftover merge -> labels back to the points, where the points of voxels
-// at a segment border may go to an adjacent segment (border points) -> slab edges.
+// small-segment policy -> leftover merge -> segment cap -> labels back to the points, where the
+// points of voxels at a segment border may go to an adjacent segment (border points) -> slab edges.
 #include "voxel_growth.hpp"
 
 #include <Eigen/Eigenvalues>
@@ -13,6 +13,7 @@
 #include <boost/graph/compressed_sparse_row_graph.hpp>
 #include <boost/property_map/function_property_map.hpp>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <numeric>
 #include <queue>
@@ -107,7 +108,7 @@ struct PlaneFit {
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   double curvature = 1.0;
   double lambda_min = 0.0;
-  double lambda_mid = 0.0, lambda_max = 0.0;  ///< the other two eigenvalues (the spread)
+  double lambda_mid = 0.0, lambda_max = 0.0;  ///< the other two eigenvalues (clamped at 0)
   bool ok = false;
 };
 
@@ -1314,33 +1315,36 @@ std::vector<std::uint32_t> merge_leftovers(const Voxels& vx, const std::vector<s
   return parent;
 }
 
-/// The segment cap (SegmentationParams::voxel_max_segments): while more than max segments hold
+/// The segment cap (SegmentationParams::voxel_max_segments): while more than `cap` segments hold
 /// voxels, the join of least risk is made. The risk of segment a joining segment b is the share
 /// of b's own points (before the cap's joins) that all of b's joined points would make, a's
 /// included: a join can spoil b's purity by at most that much, and pieces of small things are
-/// best hidden in big ones. b may be adjacent to a, or within kCapGap of it (voxel centroids)
-/// when a continues b's surface there (normals within voxel_local_angle_deg, centroids within
-/// tau(d) of each other's plane) and their mean colours pass the merge pass's limits: a piece of
-/// a wall or a shelf board cut off by an occlusion. Keys only grow as hosts take joins, so a
-/// popped key is checked against the current one and queued again when stale. A segment with no
-/// candidate stays, and no join of risk above voxel_max_segments_risk is made (the cap can then
-/// be missed). Returns the union-find parent array over ranks.
+/// best hidden in big ones. b is a segment that a touches (one voxel pair of the 26-neighbourhood
+/// is enough; no plane or colour test), or one within kCapGap of it (voxel centroids; searched
+/// from the segments of fewer than kNearSize points before the cap) whose mean colour passes the
+/// merge pass's limits and whose surface a continues there: a's mean normal within
+/// voxel_local_angle_deg of the mean normal of b's voxels in those pairs, a's centroid within
+/// tau(d) (d: a's mean depth) of their plane and their mean within tau(d) of a's. A piece of a wall
+/// or a shelf board cut off by an occlusion. Never two sides of a split (`apart`). The queue holds
+/// a lower bound of every segment's risk: a popped key is checked against the current risk and
+/// queued again when stale, and after each join every segment linked to either side is queued
+/// again (its candidates changed). A segment with no candidate stays, and no join of risk above
+/// voxel_max_segments_risk is made (the cap can then be missed). Returns the union-find parent
+/// array over ranks.
 std::vector<std::uint32_t> cap_segments(const Voxels& vx, const std::vector<std::int32_t>& label,
                                         int num_ranks, const SegmentationParams& params,
-                                        const Tolerance& tau) {
+                                        const Tolerance& tau, const RankPairs& apart) {
   const auto nr = static_cast<std::size_t>(num_ranks);
   std::vector<std::uint32_t> parent(nr);
   std::iota(parent.begin(), parent.end(), 0u);
-  const int max = params.voxel_max_segments;
-  if (max <= 0) return parent;
+  const int cap = params.voxel_max_segments;
+  if (cap <= 0) return parent;
   std::vector<std::int64_t> points(nr, 0);
   for (std::size_t c = 0; c < vx.size(); ++c)
     if (label[c] != kNone) points[static_cast<std::size_t>(label[c])] += vx.count[c];
   int live = 0;
   for (std::size_t r = 0; r < nr; ++r) live += points[r] > 0 ? 1 : 0;
-  if (live <= max) return parent;
-  // Only segments of fewer points than this look for hosts beyond their border (the search's
-  // cost), and only within this many metres.
+  if (live <= cap) return parent;
   constexpr std::int64_t kNearSize = 5000;
   constexpr double kCapGap = 0.06;
   const Eigen::Vector3f origin = vx.centroid[0];
@@ -1359,12 +1363,16 @@ std::vector<std::uint32_t> cap_segments(const Voxels& vx, const std::vector<std:
   }
   // Links from each segment to the others: adjacent (voxel pairs of the 26-neighbourhood) or near
   // (voxel pairs within the gap, with the sums of the other segment's voxel centroids and normals
-  // over them for the surface test).
+  // over them for the surface test). Each list is kept sorted by (target, near) so that sums do
+  // not depend on the hash map's order.
   struct Link {
     std::uint32_t to = 0;
     bool near = false;
-    int pairs = 0;
+    std::int64_t pairs = 0;
     Eigen::Vector3d xsum = Eigen::Vector3d::Zero(), nsum = Eigen::Vector3d::Zero();
+  };
+  auto by_target = [](const Link& x, const Link& y) {
+    return std::tie(x.to, x.near) < std::tie(y.to, y.near);
   };
   std::vector<std::vector<Link>> links(nr);
   auto collect = [&](std::unordered_map<std::uint64_t, Link>& pairs, std::int32_t a,
@@ -1413,6 +1421,12 @@ std::vector<std::uint32_t> cap_segments(const Voxels& vx, const std::vector<std:
     }
     add_links(pairs);
   }
+  // Who links to whom (both directions, by rank; merged as segments join).
+  std::vector<std::vector<std::uint32_t>> linked_by(nr);
+  for (std::size_t r = 0; r < nr; ++r) {
+    std::sort(links[r].begin(), links[r].end(), by_target);
+    for (const Link& lk : links[r]) linked_by[lk.to].push_back(static_cast<std::uint32_t>(r));
+  }
   const double c_merge2 = params.voxel_merge_colour_distance * params.voxel_merge_colour_distance;
   const double chroma = params.voxel_merge_chroma_distance;
   auto colours_match = [&](std::uint32_t ra, std::uint32_t rb) {
@@ -1424,40 +1438,54 @@ std::vector<std::uint32_t> cap_segments(const Voxels& vx, const std::vector<std:
   const double cos_surface = std::cos(params.voxel_local_angle_deg * M_PI / 180);
   const std::vector<std::int64_t> own = points;
   std::vector<std::int64_t> joined(nr, 0);
-  std::vector<Link> to;
+  // ra's links with their targets' roots, merged per (root, near) and sorted (ra's list is
+  // replaced by them: it stays short as ra takes joins).
+  auto compact = [&](std::uint32_t ra) {
+    std::vector<Link>& ls = links[ra];
+    for (Link& lk : ls) lk.to = find_root(parent, lk.to);
+    std::erase_if(ls, [&](const Link& lk) { return lk.to == ra; });
+    std::stable_sort(ls.begin(), ls.end(), by_target);
+    std::size_t w = 0;
+    for (std::size_t i = 0; i < ls.size(); ++i) {
+      if (w > 0 && ls[w - 1].to == ls[i].to && ls[w - 1].near == ls[i].near) {
+        ls[w - 1].pairs += ls[i].pairs;
+        ls[w - 1].xsum += ls[i].xsum;
+        ls[w - 1].nsum += ls[i].nsum;
+      } else {
+        ls[w++] = ls[i];
+      }
+    }
+    ls.resize(w);
+  };
   // ra's host of least risk (ra itself when it has none) and that risk.
   auto best_host = [&](std::uint32_t ra, double& risk) {
-    to.clear();
-    for (const Link& lk : links[ra]) {
-      Link l = lk;
-      l.to = find_root(parent, lk.to);
-      if (l.to != ra) to.push_back(l);
-    }
-    std::sort(to.begin(), to.end(), [](const Link& x, const Link& y) { return x.to < y.to; });
+    compact(ra);
+    const std::vector<Link>& ls = links[ra];
     const Eigen::Vector3d na = normal_sum[ra].normalized(), xa = centroid_sum[ra] / voxels[ra];
     const double tau_a = tau(static_cast<float>(depth_sum[ra] / voxels[ra]));
     std::uint32_t best = ra;
     risk = std::numeric_limits<double>::infinity();
-    for (std::size_t i = 0; i < to.size();) {
-      const std::uint32_t rb = to[i].to;
+    for (std::size_t i = 0; i < ls.size();) {
+      const std::uint32_t rb = ls[i].to;
       bool adjacent = false;
-      int n = 0;
+      std::int64_t n = 0;
       Eigen::Vector3d xb = Eigen::Vector3d::Zero(), nb = Eigen::Vector3d::Zero();
-      for (; i < to.size() && to[i].to == rb; ++i) {
-        if (!to[i].near) adjacent = true;
-        n += to[i].near ? to[i].pairs : 0;
-        xb += to[i].xsum;
-        nb += to[i].nsum;
+      for (; i < ls.size() && ls[i].to == rb; ++i) {
+        if (!ls[i].near) adjacent = true;
+        n += ls[i].near ? ls[i].pairs : 0;
+        xb += ls[i].xsum;
+        nb += ls[i].nsum;
       }
       const double r = static_cast<double>(joined[rb] + points[ra]) / static_cast<double>(own[rb]);
       if (!(r < risk)) continue;
       if (!adjacent) {
-        xb /= n;
+        xb /= static_cast<double>(n);
         nb.normalize();
         if (!(na.dot(nb) > cos_surface && std::abs(nb.dot(xa - xb)) < tau_a &&
               std::abs(na.dot(xa - xb)) < tau_a && colours_match(ra, rb)))
           continue;
       }
+      if (!apart.empty() && kept_apart(parent, apart, ra, rb)) continue;  // voxel_split_step
       risk = r;
       best = rb;
     }
@@ -1465,14 +1493,16 @@ std::vector<std::uint32_t> cap_segments(const Voxels& vx, const std::vector<std:
   };
   using Entry = std::pair<double, std::uint32_t>;  // (risk, rank), least on top
   std::priority_queue<Entry, std::vector<Entry>, std::greater<>> queue;
-  for (std::size_t r = 0; r < nr; ++r) {
+  auto enqueue = [&](std::uint32_t r) {
     double risk = 0.0;
-    if (points[r] > 0 && best_host(static_cast<std::uint32_t>(r), risk) != r)
-      queue.emplace(risk, static_cast<std::uint32_t>(r));
-  }
-  while (live > max && !queue.empty()) {
+    if (best_host(r, risk) != r) queue.emplace(risk, r);
+  };
+  for (std::size_t r = 0; r < nr; ++r)
+    if (points[r] > 0) enqueue(static_cast<std::uint32_t>(r));
+  std::vector<std::uint32_t> touched;
+  while (live > cap && !queue.empty()) {
     const auto [popped, ra] = queue.top();
-    if (popped > params.voxel_max_segments_risk) break;  // every other join's risk is higher
+    if (popped > params.voxel_max_segments_risk) break;  // every risk is at least its key
     queue.pop();
     if (parent[ra] != ra) continue;
     double risk = 0.0;
@@ -1492,8 +1522,17 @@ std::vector<std::uint32_t> cap_segments(const Voxels& vx, const std::vector<std:
     depth_sum[best] += depth_sum[ra];
     links[best].insert(links[best].end(), links[ra].begin(), links[ra].end());
     links[ra].clear();
-    if (best_host(best, risk) != best) queue.emplace(risk, best);
+    linked_by[best].insert(linked_by[best].end(), linked_by[ra].begin(), linked_by[ra].end());
+    linked_by[ra].clear();
     --live;
+    // The joined segment and every segment linked to it: their candidates or risks changed.
+    touched.assign(1, best);
+    for (std::uint32_t t : linked_by[best]) touched.push_back(find_root(parent, t));
+    std::sort(touched.begin(), touched.end());
+    touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
+    linked_by[best] = touched;  // roots only, without repeats
+    std::erase(linked_by[best], best);
+    for (std::uint32_t t : touched) enqueue(t);
   }
   return parent;
 }
@@ -1991,7 +2030,11 @@ VoxelGrowth grow_voxels(const Scene& scene, const std::vector<std::uint32_t>& va
   for (std::size_t c = 0; c < nv; ++c)
     if (label[c] != kNone)
       label[c] = static_cast<std::int32_t>(find_root(parent, static_cast<std::uint32_t>(label[c])));
-  parent = cap_segments(vx, label, num_ranks, params, tau);
+  for (auto& [x, y] : apart) {
+    x = find_root(parent, x);
+    y = find_root(parent, y);
+  }
+  parent = cap_segments(vx, label, num_ranks, params, tau, apart);
   for (std::size_t c = 0; c < nv; ++c)
     if (label[c] != kNone)
       label[c] = static_cast<std::int32_t>(find_root(parent, static_cast<std::uint32_t>(label[c])));

@@ -832,6 +832,96 @@ TEST(VoxelSegmentation, SegmentCapJoinsTheLeastRiskyFirst) {
                 .num_segments);
 }
 
+/// Flush patches on the floor of floor_with_cut_off_piece: a blue mat (60 x 60 points) holding a
+/// red patch (20 x 20), a green patch (28 x 28), and a yellow patch B (48 x 48) holding a magenta
+/// patch A (18 x 18); the cut-off piece is red (no candidate for the cap: it touches nothing and
+/// has another colour than the floor). `at`: a point of the floor, mat, red, green, B and A.
+Scene floor_with_nested_patches(std::vector<std::size_t>& at) {
+  std::size_t piece = 0;
+  Scene s = floor_with_cut_off_piece(0.0f, piece);
+  struct Square {
+    float x0, y0;
+    int side;
+    Rgb colour;
+  };
+  const Square sq[5] = {{0.15f, 0.45f, 60, Rgb{40, 40, 200}},
+                        {0.25f, 0.55f, 20, Rgb{200, 40, 40}},
+                        {0.3f, 0.9f, 28, Rgb{40, 180, 40}},
+                        {0.65f, 0.3f, 48, Rgb{220, 200, 40}},
+                        {0.75f, 0.4f, 18, Rgb{200, 40, 200}}};
+  at.assign(6, 0);
+  for (std::size_t p = 0; p < s.size(); ++p) {
+    const Eigen::Vector3f& q = s.xyz[p];
+    if (q.x() >= 0.645f && q.x() < 0.795f && q.y() < 0.15f) s.rgb[p] = Rgb{200, 40, 40};
+    if (at[0] == 0 && q.x() > 0.5f && q.y() > 0.6f && q.y() < 0.7f) at[0] = p;
+    for (int k = 0; k < 5; ++k) {
+      const Square& e = sq[k];
+      const float w = 0.005f * e.side;
+      if (q.x() >= e.x0 && q.x() < e.x0 + w && q.y() >= e.y0 && q.y() < e.y0 + w) {
+        s.rgb[p] = e.colour;
+        // The mat's and B's recorded points lie outside the patches they hold.
+        const bool centre = q.x() >= e.x0 + 0.5f * w && q.y() >= e.y0 + 0.5f * w;
+        const bool edge = q.x() >= e.x0 + 0.1f * w && q.y() >= e.y0 + 0.1f * w;
+        const bool holder = k == 0 || k == 3;
+        if (at[static_cast<std::size_t>(k) + 1] == 0 && (holder ? edge : centre))
+          at[static_cast<std::size_t>(k) + 1] = p;
+      }
+    }
+  }
+  return s;
+}
+
+TEST(VoxelSegmentation, SegmentCapPrefersBigHostsAndRequeuesLinkedSegments) {
+  std::vector<std::size_t> at;
+  const Scene s = floor_with_nested_patches(at);
+  SegmentationParams prm = SegmentationParams::fused_scene();
+  prm.voxel_border_points = false;  // segment sizes are then the cap's voxel-level sizes
+  prm.voxel_max_segments = 0;
+  const Segmentation off = segment_scene(s, prm);
+  check_coverage(s, off);
+  // The floor, the mat, red, green, B, A and the cut-off piece.
+  ASSERT_EQ(off.num_segments, 7);
+  std::vector<std::int32_t> id;
+  std::vector<double> size;
+  for (std::size_t p : at) {
+    id.push_back(off.segment[p]);
+    size.push_back(off.segment_size[static_cast<std::size_t>(off.segment[p])]);
+  }
+  ASSERT_EQ(std::set<std::int32_t>(id.begin(), id.end()).size(), 6u);
+  const double floor = size[0];
+  auto host_of = [&](const Segmentation& seg, std::size_t k) {  // index into `at` of k's host
+    for (std::size_t h = 0; h < at.size(); ++h)
+      if (seg.segment[at[h]] == seg.segment[at[k]]) return h;
+    return k;
+  };
+  // One join, no risk limit: green into the floor (risk green / floor), not red (the smallest
+  // patch but one, into the mat: risk red / mat) nor A (the smallest, into B).
+  ASSERT_LT(size[3] / floor, size[2] / size[1]);
+  ASSERT_LT(size[3] / floor, size[5] / size[4]);
+  prm.voxel_max_segments = 6;
+  prm.voxel_max_segments_risk = std::numeric_limits<double>::infinity();
+  Segmentation seg = segment_scene(s, prm);
+  EXPECT_EQ(seg.num_segments, 6);
+  EXPECT_EQ(host_of(seg, 3), 0u);
+  EXPECT_EQ(host_of(seg, 2), 2u);
+  EXPECT_EQ(host_of(seg, 5), 5u);
+  // A risk limit that lets green, then B, then A (through B, now part of the floor) join: A's
+  // first risk (A / B) is far above the limit, so A joins only because B's join queued it again.
+  ASSERT_LT(size[3], size[4]);
+  const double limit = (size[3] + size[4] + size[5] + 0.5) / floor;
+  ASSERT_GT(size[5] / size[4], limit);
+  ASSERT_GT((size[3] + size[4] + size[5] + size[1]) / floor, limit);  // the mat does not join
+  prm.voxel_max_segments = 1;
+  prm.voxel_max_segments_risk = limit;
+  seg = segment_scene(s, prm);
+  EXPECT_EQ(seg.num_segments, 4);  // the floor (with green, B and A), the mat, red, the piece
+  EXPECT_EQ(host_of(seg, 3), 0u);
+  EXPECT_EQ(host_of(seg, 4), 0u);
+  EXPECT_EQ(host_of(seg, 5), 0u);
+  EXPECT_EQ(host_of(seg, 1), 1u);
+  EXPECT_EQ(host_of(seg, 2), 2u);
+}
+
 /// Two 15 cm x 15 cm patches side by side in one plane (z = 0, points every 5 mm, 900 each), one
 /// red and one blue, seen from 1.3 m above: the flush covers of two books, or two pieces of one
 /// board. The growth and the merge pass keep them apart by colour, the leftover merge too (colour,

@@ -59,12 +59,12 @@ enum class GrowthMethod {
   /// against the segment's own plane fit (voxel_region_angle_deg), and a step test (distance along
   /// the normal below the noise-scaled tolerance tau(d)); grown regions made of two parallel
   /// surfaces a small step apart are split (voxel_split_step); then adjacent segments with
-  /// compatible
-  /// planes and a step-free border are merged, and segments below voxel_min_segment_size points are
-  /// absorbed into their neighbours (small_segment_policy); segments still below
-  /// voxel_leftover_size join a same-colour neighbour (the leftover merge). Every point takes its
-  /// voxel's segment, except the points of voxels at a segment border, which may go to an
-  /// adjacent segment (voxel_border_points), and the slab edges (voxel_slab_edge).
+  /// compatible planes and a step-free border are merged, and segments below
+  /// voxel_min_segment_size points are absorbed into their neighbours (small_segment_policy);
+  /// segments still below voxel_leftover_size join a same-colour neighbour (the leftover merge);
+  /// beyond voxel_max_segments segments, the joins of least risk are made (the segment cap). Every
+  /// point takes its voxel's segment, except the points of voxels at a segment border, which may
+  /// go to an adjacent segment (voxel_border_points), and the slab edges (voxel_slab_edge).
   voxels,
 };
 
@@ -299,19 +299,22 @@ struct SegmentationParams {
   /// In [0, 100], in the cost's units.
   double voxel_border_keep = 0.5;
   /// Session 10: the segment cap (0: none), after the leftover merge and before the border points
-  /// (which can only shrink segments; the slab edges only move voxels between them). While more
-  /// than this many segments hold voxels, the join of least risk is made: the risk of a joining b
-  /// is the share of b's own points that all the cap's joins into b would make, a's included (at
-  /// most that much of b's purity is at stake). b is adjacent to a, or within 6 cm of it where a
-  /// continues b's surface and their mean colours pass the merge pass's limits (a piece of a wall
-  /// cut off by an occlusion). 120: the paper's fused scenes had about 50 segments, and the
-  /// inference's cost grows with segments and edges.
+  /// and the slab edges (which only move points and voxels between existing segments, so the
+  /// count cannot grow after it). While more than this many segments hold voxels, the join of
+  /// least risk is made: the risk of a joining b is the share of b's own points that all the
+  /// cap's joins into b would make, a's included (at most that much of b's purity is at stake).
+  /// b touches a (one voxel pair is enough), or lies within 6 cm of it (searched from the
+  /// segments of fewer than 5,000 points; a segment that takes joins keeps its pieces' links)
+  /// where a continues b's surface and their mean colours pass the merge pass's limits (a piece of
+  /// a wall cut off by an occlusion); never the two sides of a split (voxel_split_step). 120: the
+  /// paper's fused scenes had about 50 segments, and the inference's cost grows with segments and
+  /// edges.
   int voxel_max_segments = 120;
   /// ... but no join of risk above this is made, so the cap is missed rather than a segment
-  /// spoiled. 0.02 (as voxel_leftover_ratio's 1/50). With no limit (infinity: a hard cap) the cap
-  /// held on every simulated scene, but cost a held-out scene 0.048 of pure share and a tuning
-  /// scene 0.012, by tipping segments that were already a few percent impure (docs/results.md,
-  /// "Session 10"). >= 0.
+  /// spoiled (0: no join at all). 0.02 (as voxel_leftover_ratio's 1/50). With no limit (infinity:
+  /// a hard cap) the cap held on every simulated scene, but cost a held-out scene 0.042 of pure
+  /// share and a tuning scene 0.012, by tipping segments that were already a few percent impure
+  /// (docs/results.md, "Session 10"). >= 0.
   double voxel_max_segments_risk = 0.02;
   /// The world's up direction (voxel_slab_edge): +z, as in the simulator, the Cornell scenes and
   /// the usual robot map frame (REP 103). Set it for clouds in a camera frame (-y for an upright
