@@ -338,6 +338,39 @@ double chroma_distance(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return (a / la - b / lb).norm() * 0.5 * (la + lb);
 }
 
+/// The merge pass's colour limits on two segments' mean colours (voxel_merge_colour_distance,
+/// Euclidean, and voxel_merge_chroma_distance; 0 turns either off). The leftover merge and the
+/// segment cap use them too.
+bool merge_colours_match(const SegmentationParams& params, const Eigen::Vector3d& ca,
+                         const Eigen::Vector3d& cb) {
+  const double c = params.voxel_merge_colour_distance, chroma = params.voxel_merge_chroma_distance;
+  if (c > 0.0 && (ca - cb).squaredNorm() > c * c) return false;
+  return !(chroma > 0.0 && chroma_distance(ca, cb) > chroma);
+}
+
+/// Calls visit(label[s], t) for every voxel s whose segment passes from(label[s]) and every
+/// labelled voxel t with its centroid within `gap` of s's (t may be in s's own segment).
+template <class From, class Visit>
+void for_each_voxel_within(const Voxels& vx, const std::vector<std::int32_t>& label, double gap,
+                           From&& from, Visit&& visit) {
+  std::vector<std::uint32_t> labelled;
+  for (std::size_t c = 0; c < vx.size(); ++c)
+    if (label[c] != kNone) labelled.push_back(static_cast<std::uint32_t>(c));
+  VoxelGrid grid;
+  grid.build(vx.centroid, labelled, static_cast<float>(gap));
+  const auto g = static_cast<float>(gap), g2 = g * g;
+  const Eigen::Vector3f rr(g, g, g);
+  for (std::size_t s = 0; s < vx.size(); ++s) {
+    const std::int32_t a = label[s];
+    if (a == kNone || !from(a)) continue;
+    const Eigen::Vector3f& p = vx.centroid[s];
+    grid.for_each_cell(p - rr, p + rr, [&](std::uint32_t cell) {
+      for (std::uint32_t k = grid.cell_begin(cell); k < grid.cell_end(cell); ++k)
+        if ((grid.position(k) - p).squaredNorm() <= g2) visit(a, grid.original(k));
+    });
+  }
+}
+
 /// Two ranks that the merge passes must not join again (the two sides of a split region).
 using RankPairs = std::vector<std::pair<std::uint32_t, std::uint32_t>>;
 
@@ -984,8 +1017,6 @@ std::vector<std::uint32_t> merge_segments(const Voxels& vx, const std::vector<st
     sums[l].add((vx.centroid[c] - origin).cast<double>(), vx.normal[c].cast<double>());
     if (colour) colour_sum[l] += vx.colour[c].cast<double>();
   }
-  const double c_merge2 = params.voxel_merge_colour_distance * params.voxel_merge_colour_distance;
-  const double chroma = params.voxel_merge_chroma_distance;
   struct Contact {
     int pairs = 0;
     int touch[2] = {0, 0};  ///< voxels of the lower / higher rank that touch the other segment
@@ -1083,9 +1114,8 @@ std::vector<std::uint32_t> merge_segments(const Voxels& vx, const std::vector<st
       const PlaneFit fa = sums[ra].fit(), fb = sums[rb].fit();
       if (fa.normal.dot(fb.normal) < cos_merge) continue;
       if (colour) {
-        const Eigen::Vector3d ca = colour_sum[ra] / sums[ra].m, cb = colour_sum[rb] / sums[rb].m;
-        if (c_merge2 > 0.0 && (ca - cb).squaredNorm() > c_merge2) continue;
-        if (chroma > 0.0 && chroma_distance(ca, cb) > chroma) continue;
+        if (!merge_colours_match(params, colour_sum[ra] / sums[ra].m, colour_sum[rb] / sums[rb].m))
+          continue;
       }
       if (!apart.empty() && kept_apart(parent, apart, ra, rb)) continue;  // voxel_split_step
       if (rb < ra) std::swap(ra, rb);
@@ -1187,23 +1217,10 @@ std::vector<std::uint32_t> merge_leftovers(const Voxels& vx, const std::vector<s
   }
   if (gap > 0.0) {
     // Voxel pairs within the gap (centroid distance), from each small segment to the others.
-    std::vector<std::uint32_t> labelled;
-    for (std::size_t c = 0; c < vx.size(); ++c)
-      if (label[c] != kNone) labelled.push_back(static_cast<std::uint32_t>(c));
-    VoxelGrid grid;
-    grid.build(vx.centroid, labelled, static_cast<float>(gap));
-    const float g = static_cast<float>(gap), g2 = g * g;
-    const Eigen::Vector3f rr(g, g, g);
     std::unordered_map<std::uint64_t, Border> pairs;
-    for (std::size_t s = 0; s < vx.size(); ++s) {
-      const std::int32_t a = label[s];
-      if (a == kNone || points[static_cast<std::size_t>(a)] >= limit) continue;
-      const Eigen::Vector3f& p = vx.centroid[s];
-      grid.for_each_cell(p - rr, p + rr, [&](std::uint32_t cell) {
-        for (std::uint32_t k = grid.cell_begin(cell); k < grid.cell_end(cell); ++k)
-          if ((grid.position(k) - p).squaredNorm() <= g2) collect(pairs, a, grid.original(k));
-      });
-    }
+    for_each_voxel_within(
+        vx, label, gap, [&](std::int32_t a) { return points[static_cast<std::size_t>(a)] < limit; },
+        [&](std::int32_t a, std::uint32_t t) { collect(pairs, a, t); });
     near = gather(pairs);
   }
   const double cos_surface = std::cos(params.voxel_local_angle_deg * M_PI / 180);
@@ -1220,13 +1237,9 @@ std::vector<std::uint32_t> merge_leftovers(const Voxels& vx, const std::vector<s
   std::vector<std::vector<std::uint32_t>> members(nr);
   for (std::uint32_t r : order) members[r].push_back(r);
   constexpr int kMinPairs = 3;
-  const double c_merge2 = params.voxel_merge_colour_distance * params.voxel_merge_colour_distance;
-  const double chroma = params.voxel_merge_chroma_distance;
   auto colours_match = [&](std::uint32_t ra, std::uint32_t rb) {
-    if (!colour) return true;
-    const Eigen::Vector3d ca = colour_sum[ra] / voxels[ra], cb = colour_sum[rb] / voxels[rb];
-    if (c_merge2 > 0.0 && (ca - cb).squaredNorm() > c_merge2) return false;
-    return !(chroma > 0.0 && chroma_distance(ca, cb) > chroma);
+    return !colour ||
+           merge_colours_match(params, colour_sum[ra] / voxels[ra], colour_sum[rb] / voxels[rb]);
   };
   // The borders of root ra's members, by neighbour root.
   auto borders_of = [&](std::uint32_t ra, const std::vector<std::vector<Border>>& from,
@@ -1402,23 +1415,11 @@ std::vector<std::uint32_t> cap_segments(const Voxels& vx, const std::vector<std:
     add_links(pairs);
   }
   {
-    std::vector<std::uint32_t> labelled;
-    for (std::size_t c = 0; c < vx.size(); ++c)
-      if (label[c] != kNone) labelled.push_back(static_cast<std::uint32_t>(c));
-    VoxelGrid grid;
-    grid.build(vx.centroid, labelled, static_cast<float>(kCapGap));
-    const auto g = static_cast<float>(kCapGap), g2 = g * g;
-    const Eigen::Vector3f rr(g, g, g);
     std::unordered_map<std::uint64_t, Link> pairs;
-    for (std::size_t s = 0; s < vx.size(); ++s) {
-      const std::int32_t a = label[s];
-      if (a == kNone || points[static_cast<std::size_t>(a)] >= kNearSize) continue;
-      const Eigen::Vector3f& p = vx.centroid[s];
-      grid.for_each_cell(p - rr, p + rr, [&](std::uint32_t cell) {
-        for (std::uint32_t k = grid.cell_begin(cell); k < grid.cell_end(cell); ++k)
-          if ((grid.position(k) - p).squaredNorm() <= g2) collect(pairs, a, grid.original(k), true);
-      });
-    }
+    for_each_voxel_within(
+        vx, label, kCapGap,
+        [&](std::int32_t a) { return points[static_cast<std::size_t>(a)] < kNearSize; },
+        [&](std::int32_t a, std::uint32_t t) { collect(pairs, a, t, true); });
     add_links(pairs);
   }
   // Who links to whom (both directions, by rank; merged as segments join).
@@ -1427,13 +1428,9 @@ std::vector<std::uint32_t> cap_segments(const Voxels& vx, const std::vector<std:
     std::sort(links[r].begin(), links[r].end(), by_target);
     for (const Link& lk : links[r]) linked_by[lk.to].push_back(static_cast<std::uint32_t>(r));
   }
-  const double c_merge2 = params.voxel_merge_colour_distance * params.voxel_merge_colour_distance;
-  const double chroma = params.voxel_merge_chroma_distance;
   auto colours_match = [&](std::uint32_t ra, std::uint32_t rb) {
-    if (!colour) return true;
-    const Eigen::Vector3d ca = colour_sum[ra] / voxels[ra], cb = colour_sum[rb] / voxels[rb];
-    if (c_merge2 > 0.0 && (ca - cb).squaredNorm() > c_merge2) return false;
-    return !(chroma > 0.0 && chroma_distance(ca, cb) > chroma);
+    return !colour ||
+           merge_colours_match(params, colour_sum[ra] / voxels[ra], colour_sum[rb] / voxels[rb]);
   };
   const double cos_surface = std::cos(params.voxel_local_angle_deg * M_PI / 180);
   const std::vector<std::int64_t> own = points;
@@ -2007,37 +2004,25 @@ VoxelGrowth grow_voxels(const Scene& scene, const std::vector<std::uint32_t>& va
   int num_ranks = 0;
   std::vector<std::int32_t> label = grow(vx, params, tau, origin, num_ranks);
   RankPairs apart = split_regions(vx, params, tau, origin, label, num_ranks);
-  std::vector<std::uint32_t> parent =
-      merge_segments(vx, label, num_ranks, params, tau, origin, apart);
-  for (std::size_t c = 0; c < nv; ++c)
-    label[c] = static_cast<std::int32_t>(find_root(parent, static_cast<std::uint32_t>(label[c])));
-  for (auto& [x, y] : apart) {
-    x = find_root(parent, x);
-    y = find_root(parent, y);
-  }
+  // Each pass returns a union-find parent array over ranks: the voxels take their roots, and so
+  // do the kept-apart pairs (dropped voxels, kNone, stay dropped).
+  const auto apply = [&](std::vector<std::uint32_t> parent) {
+    for (std::size_t c = 0; c < nv; ++c)
+      if (label[c] != kNone)
+        label[c] =
+            static_cast<std::int32_t>(find_root(parent, static_cast<std::uint32_t>(label[c])));
+    for (auto& [x, y] : apart) {
+      x = find_root(parent, x);
+      y = find_root(parent, y);
+    }
+  };
+  apply(merge_segments(vx, label, num_ranks, params, tau, origin, apart));
   settle_small_segments(vx, params, tau, origin, label, num_ranks, out);
   // The merge pass again: segments that a seam of small-segment voxels kept apart are now
-  // adjacent (dropped voxels, kNone, take part in no merge).
-  parent = merge_segments(vx, label, num_ranks, params, tau, origin, apart);
-  for (std::size_t c = 0; c < nv; ++c)
-    if (label[c] != kNone)
-      label[c] = static_cast<std::int32_t>(find_root(parent, static_cast<std::uint32_t>(label[c])));
-  for (auto& [x, y] : apart) {
-    x = find_root(parent, x);
-    y = find_root(parent, y);
-  }
-  parent = merge_leftovers(vx, label, num_ranks, params, tau, apart);
-  for (std::size_t c = 0; c < nv; ++c)
-    if (label[c] != kNone)
-      label[c] = static_cast<std::int32_t>(find_root(parent, static_cast<std::uint32_t>(label[c])));
-  for (auto& [x, y] : apart) {
-    x = find_root(parent, x);
-    y = find_root(parent, y);
-  }
-  parent = cap_segments(vx, label, num_ranks, params, tau, apart);
-  for (std::size_t c = 0; c < nv; ++c)
-    if (label[c] != kNone)
-      label[c] = static_cast<std::int32_t>(find_root(parent, static_cast<std::uint32_t>(label[c])));
+  // adjacent (dropped voxels take part in no merge).
+  apply(merge_segments(vx, label, num_ranks, params, tau, origin, apart));
+  apply(merge_leftovers(vx, label, num_ranks, params, tau, apart));
+  apply(cap_segments(vx, label, num_ranks, params, tau, apart));
   out.num_ranks = num_ranks;
   out.rank.assign(scene.size(), kNone);
   for (std::size_t s = 0; s < grid.size(); ++s) out.rank[grid.original(s)] = label[grid.cell_of(s)];
