@@ -46,23 +46,18 @@ const Scene& mosd_frame() {
   return scene;
 }
 
+Scene sim_scene(const char* kind) {
+  sim::SimParams sp;
+  sp.kind = kind;
+  sp.seed = 1;
+  return sim::simulate_scene(sp);
+}
 const Scene& sim_office() {
-  static const Scene scene = [] {
-    sim::SimParams sp;
-    sp.kind = "office";
-    sp.seed = 1;
-    return sim::simulate_scene(sp);
-  }();
+  static const Scene scene = sim_scene("office");
   return scene;
 }
-
 const Scene& sim_home() {
-  static const Scene scene = [] {
-    sim::SimParams sp;
-    sp.kind = "home";
-    sp.seed = 1;
-    return sim::simulate_scene(sp);
-  }();
+  static const Scene scene = sim_scene("home");
   return scene;
 }
 

@@ -20,24 +20,31 @@
 
 namespace scenelab::testing {
 
+/// Part id -> "kind#instance/label" (label "-" when the piece has none), from a representative
+/// piece of each part.
+inline std::map<std::int32_t, std::string> part_names(const sim::RoomModel& room,
+                                                      const Scene& scene,
+                                                      const std::vector<std::int32_t>& part) {
+  std::map<std::int32_t, std::string> names;
+  for (std::size_t p = 0; p < scene.size(); ++p) {
+    if (part[p] == kNone || names.count(part[p]) > 0) continue;
+    const sim::Piece& piece = room.pieces[static_cast<std::size_t>(scene.segment[p])];
+    names[part[p]] = room.objects[static_cast<std::size_t>(piece.instance)].kind + "#" +
+                     std::to_string(piece.instance) + "/" +
+                     (piece.label >= 0 ? room.labels.names[static_cast<std::size_t>(piece.label)]
+                                       : std::string("-"));
+  }
+  return names;
+}
+
 /// Writes one block per impure segment to `out`, largest impure segments first; `min_points`
 /// skips small ones. Returns the number of points in impure segments.
 inline std::size_t dump_impure_segments(const sim::RoomModel& room, const Scene& scene,
                                         const Segmentation& seg,
                                         const std::vector<std::int32_t>& part, std::ostream& out,
                                         int min_points = 500) {
-  // Part id -> a representative piece (for its instance and label).
-  std::map<std::int32_t, std::int32_t> piece_of_part;
-  for (std::size_t p = 0; p < scene.size(); ++p)
-    if (part[p] != kNone) piece_of_part.emplace(part[p], scene.segment[p]);
-  auto part_name = [&](std::int32_t pt) {
-    const std::int32_t pc = piece_of_part.at(pt);
-    const sim::Piece& piece = room.pieces[static_cast<std::size_t>(pc)];
-    std::string s = room.objects[static_cast<std::size_t>(piece.instance)].kind + "#" +
-                    std::to_string(piece.instance) + "/";
-    s += piece.label >= 0 ? room.labels.names[static_cast<std::size_t>(piece.label)] : "-";
-    return s;
-  };
+  const std::map<std::int32_t, std::string> names = part_names(room, scene, part);
+  auto part_name = [&](std::int32_t pt) { return names.at(pt); };
   struct Acc {
     int n = 0;
     Eigen::Vector3d normal = Eigen::Vector3d::Zero(), xyz = Eigen::Vector3d::Zero(),
@@ -93,13 +100,10 @@ inline std::size_t dump_impure_segments(const sim::RoomModel& room, const Scene&
 inline void dump_segment_majorities(const sim::RoomModel& room, const Scene& scene,
                                     const Segmentation& seg, const std::vector<std::int32_t>& part,
                                     std::ostream& out) {
-  std::map<std::int32_t, std::int32_t> piece_of_part;
+  const std::map<std::int32_t, std::string> names = part_names(room, scene, part);
   std::map<std::int32_t, int> part_points;
   for (std::size_t p = 0; p < scene.size(); ++p)
-    if (part[p] != kNone) {
-      piece_of_part.emplace(part[p], scene.segment[p]);
-      ++part_points[part[p]];
-    }
+    if (part[p] != kNone) ++part_points[part[p]];
   std::vector<std::map<std::int32_t, int>> comp(static_cast<std::size_t>(seg.num_segments));
   for (std::size_t p = 0; p < scene.size(); ++p)
     if (seg.segment[p] != kNone && part[p] != kNone)
@@ -120,12 +124,8 @@ inline void dump_segment_majorities(const sim::RoomModel& room, const Scene& sce
   out << std::fixed << std::setprecision(3);
   for (const auto& [total, pt, best] : rows) {
     if (pt == kNone) continue;
-    const sim::Piece& piece = room.pieces[static_cast<std::size_t>(piece_of_part.at(pt))];
-    out << "  " << std::setw(7) << total << " "
-        << room.objects[static_cast<std::size_t>(piece.instance)].kind << "#" << piece.instance
-        << "/"
-        << (piece.label >= 0 ? room.labels.names[static_cast<std::size_t>(piece.label)] : "-")
-        << " " << static_cast<double>(best) / total << " part " << part_points.at(pt) << " in "
+    out << "  " << std::setw(7) << total << " " << names.at(pt) << " "
+        << static_cast<double>(best) / total << " part " << part_points.at(pt) << " in "
         << majority_of.at(pt) << "\n";
   }
 }

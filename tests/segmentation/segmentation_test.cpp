@@ -757,15 +757,24 @@ Scene floor_with_patches(std::vector<std::size_t>& index) {
   return s;
 }
 
+/// The cap tests' parameters (border points off: segment sizes are then the cap's voxel-level
+/// sizes) and the segmentation of `s` without the cap, which must have `expect` segments.
+SegmentationParams cap_params(const Scene& s, int expect, Segmentation& off) {
+  SegmentationParams prm = SegmentationParams::fused_scene();
+  prm.voxel_border_points = false;
+  prm.voxel_max_segments = 0;
+  off = segment_scene(s, prm);
+  check_coverage(s, off);
+  EXPECT_EQ(off.num_segments, expect);
+  return prm;
+}
+
 TEST(VoxelSegmentation, SegmentCapJoinsTheLeastRiskyFirst) {
   std::vector<std::size_t> at;
   const Scene s = floor_with_patches(at);
-  SegmentationParams prm = SegmentationParams::fused_scene();
-  prm.voxel_border_points = false;  // segment sizes are then the cap's voxel-level sizes
-  prm.voxel_max_segments = 0;
-  const Segmentation off = segment_scene(s, prm);
-  check_coverage(s, off);
   // The floor, the four patches, the cut-off piece and the far piece: seven segments.
+  Segmentation off;
+  SegmentationParams prm = cap_params(s, 7, off);
   ASSERT_EQ(off.num_segments, 7);
   const std::int32_t floor = off.segment[0];
   std::vector<int> size;
@@ -874,12 +883,9 @@ Scene floor_with_nested_patches(std::vector<std::size_t>& at) {
 TEST(VoxelSegmentation, SegmentCapPrefersBigHostsAndRequeuesLinkedSegments) {
   std::vector<std::size_t> at;
   const Scene s = floor_with_nested_patches(at);
-  SegmentationParams prm = SegmentationParams::fused_scene();
-  prm.voxel_border_points = false;  // segment sizes are then the cap's voxel-level sizes
-  prm.voxel_max_segments = 0;
-  const Segmentation off = segment_scene(s, prm);
-  check_coverage(s, off);
   // The floor, the mat, red, green, B, A and the cut-off piece.
+  Segmentation off;
+  SegmentationParams prm = cap_params(s, 7, off);
   ASSERT_EQ(off.num_segments, 7);
   std::vector<std::int32_t> id;
   std::vector<double> size;
