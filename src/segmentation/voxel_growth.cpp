@@ -231,6 +231,17 @@ struct Tolerance {
   float operator()(float d) const { return base + per_d2 * d * d; }
 };
 
+/// The brightness ratio test (SegmentationParams::voxel_colour_ratio, voxel_merge_colour_ratio):
+/// the brighter mean brightness plus kDarkOffset within `ratio` times the darker's (0: no test).
+template <class V>
+bool brightness_within(const V& a, const V& b, double ratio) {
+  constexpr double kDarkOffset = 10.0;
+  if (!(ratio > 0.0)) return true;
+  const double ba = static_cast<double>(a.sum()) / 3.0 + kDarkOffset;
+  const double bb = static_cast<double>(b.sum()) / 3.0 + kDarkOffset;
+  return std::max(ba, bb) <= ratio * std::min(ba, bb);
+}
+
 /// Region growing over the voxel adjacency; returns the rank (segment) of every voxel.
 std::vector<std::int32_t> grow(const Voxels& vx, const SegmentationParams& params,
                                const Tolerance& tau, const Eigen::Vector3f& origin,
@@ -248,6 +259,7 @@ std::vector<std::int32_t> grow(const Voxels& vx, const SegmentationParams& param
   const float c_region = static_cast<float>(params.voxel_region_colour_distance);
   const float c_local2 = c_local > 0.0f ? c_local * c_local : std::numeric_limits<float>::max();
   const float c_region2 = c_region > 0.0f ? c_region * c_region : std::numeric_limits<float>::max();
+  const double ratio = params.voxel_colour_ratio;
   std::vector<std::int32_t> label(nv, kNone);
   std::vector<std::uint32_t> queue, parent(nv);
   queue.reserve(nv);
@@ -287,7 +299,8 @@ std::vector<std::int32_t> grow(const Voxels& vx, const SegmentationParams& param
             step = true;
             break;
           }
-          if (colour && (vx.colour[q] - vx.colour[a]).squaredNorm() > c_local2) {
+          if (colour && ((vx.colour[q] - vx.colour[a]).squaredNorm() > c_local2 ||
+                         !brightness_within(vx.colour[q], vx.colour[a], ratio))) {
             step = true;
             break;
           }
@@ -296,7 +309,10 @@ std::vector<std::int32_t> grow(const Voxels& vx, const SegmentationParams& param
         if (colour) {
           const Eigen::Vector3f& cq = vx.colour[q];
           if ((cq - vx.colour[p]).squaredNorm() > c_local2) continue;
-          if ((cq - colour_sum / static_cast<float>(sums.m)).squaredNorm() > c_region2) continue;
+          const Eigen::Vector3f mean = colour_sum / static_cast<float>(sums.m);
+          if ((cq - mean).squaredNorm() > c_region2) continue;
+          if (!brightness_within(cq, vx.colour[p], ratio) || !brightness_within(cq, mean, ratio))
+            continue;
           colour_sum += cq;
         }
         label[q] = rank;
@@ -339,12 +355,13 @@ double chroma_distance(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
 }
 
 /// The merge pass's colour limits on two segments' mean colours (voxel_merge_colour_distance,
-/// Euclidean, and voxel_merge_chroma_distance; 0 turns either off). The leftover merge and the
-/// segment cap use them too.
+/// Euclidean, voxel_merge_chroma_distance and the brightness ratio voxel_merge_colour_ratio; 0
+/// turns each off). The leftover merge and the segment cap use them too.
 bool merge_colours_match(const SegmentationParams& params, const Eigen::Vector3d& ca,
                          const Eigen::Vector3d& cb) {
   const double c = params.voxel_merge_colour_distance, chroma = params.voxel_merge_chroma_distance;
   if (c > 0.0 && (ca - cb).squaredNorm() > c * c) return false;
+  if (!brightness_within(ca, cb, params.voxel_merge_colour_ratio)) return false;
   return !(chroma > 0.0 && chroma_distance(ca, cb) > chroma);
 }
 

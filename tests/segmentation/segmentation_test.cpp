@@ -675,6 +675,17 @@ TEST(VoxelSegmentation, BadParameters) {
   EXPECT_THROW(segment_scene(s, prm), InvalidArgument);
   prm.voxel_max_segments_risk = std::numeric_limits<double>::infinity();  // a hard cap
   EXPECT_NO_THROW(segment_scene(s, prm));
+  prm = SegmentationParams::fused_scene();
+  for (const double bad : {-1.0, 0.5, std::numeric_limits<double>::infinity(),
+                           std::numeric_limits<double>::quiet_NaN()}) {
+    prm.voxel_colour_ratio = bad;
+    EXPECT_THROW(segment_scene(s, prm), InvalidArgument) << bad;
+    prm.voxel_colour_ratio = 1.5;
+    prm.voxel_merge_colour_ratio = bad;
+    EXPECT_THROW(segment_scene(s, prm), InvalidArgument) << bad;
+    prm.voxel_merge_colour_ratio = 1.5;
+  }
+  EXPECT_NO_THROW(segment_scene(s, prm));
 }
 
 /// A 1.2 m x 1.2 m grey floor (z = 0, points every 5 mm) with a 15 cm x 15 cm piece (900 points,
@@ -722,6 +733,66 @@ TEST(VoxelSegmentation, LeftoverGapJoinsAPieceOfTheSurfaceBeyondAShadow) {
   const Scene lifted = floor_with_cut_off_piece(0.02f, piece);
   const Segmentation up = segment_scene(lifted, prm);
   EXPECT_NE(up.segment[piece], up.segment[0]);
+}
+
+/// A 1.2 m x 1.2 m floor (z = 0, points every 5 mm) seen from 1.3 m above, of colour `far`
+/// where y >= 0.4 (inside a row of voxels, so the edge is blurred over mixed voxels as in a fused
+/// cloud) and `near` below; with `shade`, the far part's colour also rises linearly with x, by
+/// that factor across the floor (smooth shading of one surface).
+Scene two_tone_floor(const Eigen::Vector3f& near, const Eigen::Vector3f& far, float shade = 1.0f) {
+  Scene s;
+  s.sensor_origin = Eigen::Vector3d(0.6, 0.6, 1.3);
+  for (int i = 0; i < 240; ++i)
+    for (int j = 0; j < 240; ++j) {
+      const float x = 0.0025f + 0.005f * i, y = 0.0025f + 0.005f * j;
+      s.xyz.emplace_back(x, y, 0.0f);
+      const Eigen::Vector3f c =
+          y < 0.4f ? near : Eigen::Vector3f(far * (1.0f + (shade - 1.0f) * x / 1.2f));
+      s.rgb.push_back(Rgb{static_cast<std::uint8_t>(std::lround(c.x())),
+                          static_cast<std::uint8_t>(std::lround(c.y())),
+                          static_cast<std::uint8_t>(std::lround(c.z()))});
+    }
+  return s;
+}
+
+TEST(VoxelSegmentation, BrightnessRatioSeparatesDarkColours) {
+  // A black leg panel (10, 10, 12) flush with a dark grey foot rail (27, 27, 30), as in the
+  // simulated offices: 17 apart per channel, within every distance test, so one segment.
+  const Eigen::Vector3f black(10, 10, 12), grey(27, 27, 30);
+  SegmentationParams prm = SegmentationParams::fused_scene();
+  prm.voxel_colour_ratio = 0.0;
+  prm.voxel_merge_colour_ratio = 0.0;
+  const Scene dark = two_tone_floor(grey, black);
+  const Segmentation off = segment_scene(dark, prm);
+  check_coverage(dark, off);
+  EXPECT_EQ(off.num_segments, 1);
+  // With the ratio tests at their defaults (37.3 / 20.7 = 1.8 > 1.5) they are two segments,
+  // split at the edge.
+  prm.voxel_colour_ratio = SegmentationParams{}.voxel_colour_ratio;
+  prm.voxel_merge_colour_ratio = SegmentationParams{}.voxel_merge_colour_ratio;
+  ASSERT_EQ(prm.voxel_colour_ratio, 1.5);
+  ASSERT_EQ(prm.voxel_merge_colour_ratio, 1.5);
+  const Segmentation on = segment_scene(dark, prm);
+  check_coverage(dark, on);
+  ASSERT_EQ(on.num_segments, 2);
+  int wrong = 0;
+  const std::int32_t near = on.segment[0], far = on.segment[dark.size() - 1];
+  EXPECT_NE(near, far);
+  for (std::size_t p = 0; p < dark.size(); ++p)
+    wrong += on.segment[p] != (dark.xyz[p].y() < 0.4f ? near : far);
+  EXPECT_LT(wrong, 240 * 4);  // at most the points of about one voxel row
+  // The growth's test alone is not enough: the merge pass joins the two again.
+  prm.voxel_merge_colour_ratio = 0.0;
+  EXPECT_EQ(segment_scene(dark, prm).num_segments, 1);
+  prm.voxel_merge_colour_ratio = 1.5;
+  // Not split: the same step of 17 between bright colours (1.1), nor a black surface whose
+  // shading doubles its brightness across 1.2 m (each voxel's step is small, and the segment's
+  // mean is at most 1.3 away).
+  const Scene bright =
+      two_tone_floor(grey + Eigen::Vector3f(140, 140, 140), black + Eigen::Vector3f(140, 140, 140));
+  EXPECT_EQ(segment_scene(bright, prm).num_segments, 1);
+  const Scene shaded = two_tone_floor(black, black, 2.0f);
+  EXPECT_EQ(segment_scene(shaded, prm).num_segments, 1);
 }
 
 /// The segment cap's scene: floor_with_cut_off_piece's floor and piece (flat), four flush patches

@@ -14,7 +14,9 @@
 // SCENELAB_SIM_BORDER_POINTS=0 without the border points, SCENELAB_SIM_BORDER_COLOUR=<weight> and
 // SCENELAB_SIM_BORDER_KEEP=<cost> with voxel_border_colour_weight and voxel_border_keep,
 // SCENELAB_SIM_MAX_SEGMENTS=<count> (0: no cap) and SCENELAB_SIM_MAX_SEGMENTS_RISK=<share> (inf: a
-// hard cap) with the segment cap, SCENELAB_SIM_MIN_SIZE=<points> with voxel_min_segment_size;
+// hard cap) with the segment cap, SCENELAB_SIM_MIN_SIZE=<points> with voxel_min_segment_size,
+// SCENELAB_SIM_COLOUR_RATIO=<ratio> and SCENELAB_SIM_MERGE_COLOUR_RATIO=<ratio> (0: off) with the
+// brightness ratio tests;
 // SCENELAB_SIM_DUMP=2 prints every segment's majority part instead of the impure segments.
 #include <gtest/gtest.h>
 
@@ -94,6 +96,8 @@ TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
   override_from_env("SCENELAB_SIM_MAX_SEGMENTS", params.voxel_max_segments);           // 0: no cap
   override_from_env("SCENELAB_SIM_MIN_SIZE", params.voxel_min_segment_size);
   override_from_env("SCENELAB_SIM_MAX_SEGMENTS_RISK", params.voxel_max_segments_risk);
+  override_from_env("SCENELAB_SIM_COLOUR_RATIO", params.voxel_colour_ratio);
+  override_from_env("SCENELAB_SIM_MERGE_COLOUR_RATIO", params.voxel_merge_colour_ratio);
   for (const char* kind : {"office", "home"})
     for (std::uint64_t seed : seeds) {
       const testing::SimScene sim_scene = testing::capture_sim_scene(kind, seed);

@@ -168,6 +168,13 @@ struct SegmentationParams {
   /// saturation only: one wall lit and in shadow passes, a grey board on a cream wall does not).
   double voxel_merge_colour_distance = 45.0;
   double voxel_merge_chroma_distance = 15.0;
+  /// Brightness ratio tests (session 11; 0 turns a test off): the growth's colour tests (the
+  /// voxel reached from, its ancestors and the segment's mean) and the merges' colour test also
+  /// need (max(b_a, b_b) + 10) / (min(b_a, b_b) + 10) at most this, b being the mean of the three
+  /// channels (0..255). Dark things differ by ratio, not by distance: a black leg panel (10) on a
+  /// dark grey foot rail (27) is 17 apart in each channel but 1.85 in this ratio.
+  double voxel_colour_ratio = 1.5;
+  double voxel_merge_colour_ratio = 1.5;
   /// Leftover merge, after the small-segment policy and the second merge pass (smallest first):
   /// a segment with fewer than voxel_leftover_size points joins the adjacent segment with which it
   /// shares the longest border, among those whose mean colour passes the merge pass's colour and

@@ -92,6 +92,11 @@ inline void validate(const SegmentationParams& params) {
   if (!(params.voxel_merge_chroma_distance >= 0.0) ||
       !std::isfinite(params.voxel_merge_chroma_distance))
     fail("voxel_merge_chroma_distance", "must be finite and >= 0 (0: off)");
+  for (const auto& [value, name] :
+       {std::pair{params.voxel_colour_ratio, "voxel_colour_ratio"},
+        std::pair{params.voxel_merge_colour_ratio, "voxel_merge_colour_ratio"}})
+    if (!(value == 0.0 || value >= 1.0) || !std::isfinite(value))
+      fail(name, "must be 0 (off) or a finite ratio >= 1");
   if (!(params.voxel_merge_radius >= 0.0) || !std::isfinite(params.voxel_merge_radius))
     fail("voxel_merge_radius", "must be finite and >= 0");
   if (params.voxel_step_ancestors < 0) fail("voxel_step_ancestors", "must be >= 0");
