@@ -686,6 +686,9 @@ TEST(VoxelSegmentation, BadParameters) {
     prm.voxel_merge_colour_ratio = 1.5;
   }
   EXPECT_NO_THROW(segment_scene(s, prm));
+  prm.voxel_colour_ratio = 0.0;  // off
+  prm.voxel_merge_colour_ratio = 1.0;
+  EXPECT_NO_THROW(segment_scene(s, prm));
 }
 
 /// A 1.2 m x 1.2 m grey floor (z = 0, points every 5 mm) with a 15 cm x 15 cm piece (900 points,
@@ -735,10 +738,11 @@ TEST(VoxelSegmentation, LeftoverGapJoinsAPieceOfTheSurfaceBeyondAShadow) {
   EXPECT_NE(up.segment[piece], up.segment[0]);
 }
 
-/// A 1.2 m x 1.2 m floor (z = 0, points every 5 mm) seen from 1.3 m above, of colour `far`
-/// where y >= 0.4 (inside a row of voxels, so the edge is blurred over mixed voxels as in a fused
-/// cloud) and `near` below; with `shade`, the far part's colour also rises linearly with x, by
-/// that factor across the floor (smooth shading of one surface).
+/// A 1.2 m x 1.2 m floor (z = 0, points every 5 mm) seen from 1.3 m above, of colour `near`
+/// where y < 0.36 and `far` where y >= 0.45, blended linearly in between (a colour edge blurred
+/// over six 1.5 cm voxels, so that the step between a voxel and the voxel it is reached from, and
+/// the two before that, passes the growth's distance test of 20). The whole floor's colour is
+/// also scaled by 1 + (shade - 1) x / 1.2 (smooth shading of one surface).
 Scene two_tone_floor(const Eigen::Vector3f& near, const Eigen::Vector3f& far, float shade = 1.0f) {
   Scene s;
   s.sensor_origin = Eigen::Vector3d(0.6, 0.6, 1.3);
@@ -746,8 +750,8 @@ Scene two_tone_floor(const Eigen::Vector3f& near, const Eigen::Vector3f& far, fl
     for (int j = 0; j < 240; ++j) {
       const float x = 0.0025f + 0.005f * i, y = 0.0025f + 0.005f * j;
       s.xyz.emplace_back(x, y, 0.0f);
-      const Eigen::Vector3f c =
-          y < 0.4f ? near : Eigen::Vector3f(far * (1.0f + (shade - 1.0f) * x / 1.2f));
+      const float t = std::clamp((y - 0.36f) / 0.09f, 0.0f, 1.0f);
+      const Eigen::Vector3f c = (near * (1.0f - t) + far * t) * (1.0f + (shade - 1.0f) * x / 1.2f);
       s.rgb.push_back(Rgb{static_cast<std::uint8_t>(std::lround(c.x())),
                           static_cast<std::uint8_t>(std::lround(c.y())),
                           static_cast<std::uint8_t>(std::lround(c.z()))});
@@ -756,43 +760,44 @@ Scene two_tone_floor(const Eigen::Vector3f& near, const Eigen::Vector3f& far, fl
 }
 
 TEST(VoxelSegmentation, BrightnessRatioSeparatesDarkColours) {
-  // A black leg panel (10, 10, 12) flush with a dark grey foot rail (27, 27, 30), as in the
-  // simulated offices: 17 apart per channel, within every distance test, so one segment.
+  // A dark grey foot rail (27, 27, 30) flush with a black leg panel (10, 10, 12), as in the
+  // simulated offices: 30 apart (Euclidean), within the growth's region limit of 35 and the
+  // merges' 45, and the blurred edge passes the step limit of 20. Without the ratio tests: one
+  // segment.
   const Eigen::Vector3f black(10, 10, 12), grey(27, 27, 30);
   SegmentationParams prm = SegmentationParams::fused_scene();
-  prm.voxel_colour_ratio = 0.0;
-  prm.voxel_merge_colour_ratio = 0.0;
+  const SegmentationParams defaults;
+  ASSERT_EQ(defaults.voxel_colour_ratio, 1.5);
+  ASSERT_EQ(defaults.voxel_merge_colour_ratio, 1.5);
+  auto count = [&](const Scene& s, double growth, double merges) {
+    prm.voxel_colour_ratio = growth;
+    prm.voxel_merge_colour_ratio = merges;
+    return segment_scene(s, prm).num_segments;
+  };
   const Scene dark = two_tone_floor(grey, black);
-  const Segmentation off = segment_scene(dark, prm);
-  check_coverage(dark, off);
-  EXPECT_EQ(off.num_segments, 1);
-  // With the ratio tests at their defaults (37.3 / 20.7 = 1.8 > 1.5) they are two segments,
-  // split at the edge.
-  prm.voxel_colour_ratio = SegmentationParams{}.voxel_colour_ratio;
-  prm.voxel_merge_colour_ratio = SegmentationParams{}.voxel_merge_colour_ratio;
-  ASSERT_EQ(prm.voxel_colour_ratio, 1.5);
-  ASSERT_EQ(prm.voxel_merge_colour_ratio, 1.5);
+  EXPECT_EQ(count(dark, 0.0, 0.0), 1);
+  // With both (the defaults; brightness + 10: 38 / 20.7 = 1.84 > 1.5), two segments, split in
+  // the blend.
+  prm.voxel_colour_ratio = defaults.voxel_colour_ratio;
+  prm.voxel_merge_colour_ratio = defaults.voxel_merge_colour_ratio;
   const Segmentation on = segment_scene(dark, prm);
   check_coverage(dark, on);
   ASSERT_EQ(on.num_segments, 2);
-  int wrong = 0;
   const std::int32_t near = on.segment[0], far = on.segment[dark.size() - 1];
   EXPECT_NE(near, far);
+  int wrong = 0;
   for (std::size_t p = 0; p < dark.size(); ++p)
-    wrong += on.segment[p] != (dark.xyz[p].y() < 0.4f ? near : far);
-  EXPECT_LT(wrong, 240 * 4);  // at most the points of about one voxel row
-  // The growth's test alone is not enough: the merge pass joins the two again.
-  prm.voxel_merge_colour_ratio = 0.0;
-  EXPECT_EQ(segment_scene(dark, prm).num_segments, 1);
-  prm.voxel_merge_colour_ratio = 1.5;
-  // Not split: the same step of 17 between bright colours (1.1), nor a black surface whose
-  // shading doubles its brightness across 1.2 m (each voxel's step is small, and the segment's
-  // mean is at most 1.3 away).
-  const Scene bright =
-      two_tone_floor(grey + Eigen::Vector3f(140, 140, 140), black + Eigen::Vector3f(140, 140, 140));
-  EXPECT_EQ(segment_scene(bright, prm).num_segments, 1);
-  const Scene shaded = two_tone_floor(black, black, 2.0f);
-  EXPECT_EQ(segment_scene(shaded, prm).num_segments, 1);
+    wrong += on.segment[p] != (dark.xyz[p].y() < 0.405f ? near : far);
+  EXPECT_LT(wrong, 240 * 9);  // at most half of the blend's 18 point rows
+  // Each test is needed: the growth's splits the floor (its distance tests do not), and the
+  // merges' keeps the merge pass from joining the two parts again.
+  EXPECT_EQ(count(dark, 0.0, 1.5), 1);
+  EXPECT_EQ(count(dark, 1.5, 0.0), 1);
+  // Not split: the same colours 140 brighter (ratio 1.1), nor a black floor whose shading rises
+  // by 80% across it (any two of its voxels within 1.42 of each other).
+  const Eigen::Vector3f lift(140, 140, 140);
+  EXPECT_EQ(count(two_tone_floor(grey + lift, black + lift), 1.5, 1.5), 1);
+  EXPECT_EQ(count(two_tone_floor(black, black, 1.8f), 1.5, 1.5), 1);
 }
 
 /// The segment cap's scene: floor_with_cut_off_piece's floor and piece (flat), four flush patches

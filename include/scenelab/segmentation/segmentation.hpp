@@ -171,17 +171,19 @@ struct SegmentationParams {
   /// Brightness ratio tests (session 11; 0 turns a test off): the growth's colour tests (the
   /// voxel reached from, its ancestors and the segment's mean) and the merges' colour test also
   /// need (max(b_a, b_b) + 10) / (min(b_a, b_b) + 10) at most this, b being the mean of the three
-  /// channels (0..255). Dark things differ by ratio, not by distance: a black leg panel (10) on a
-  /// dark grey foot rail (27) is 17 apart in each channel but 1.85 in this ratio.
+  /// channels (0..255). Dark things differ by ratio, not by distance: a black leg panel (10, 10,
+  /// 12) flush on a dark grey foot rail (27, 27, 30) is 30 apart (Euclidean), within the region's
+  /// 35 and the merges' 45, but 1.84 in this ratio. It bites only in the dark: a step that passes
+  /// voxel_colour_distance = 20 fails it only below a brightness of about 13.
   double voxel_colour_ratio = 1.5;
   double voxel_merge_colour_ratio = 1.5;
   /// Leftover merge, after the small-segment policy and the second merge pass (smallest first):
   /// a segment with fewer than voxel_leftover_size points joins the adjacent segment with which it
-  /// shares the longest border, among those whose mean colour passes the merge pass's colour and
-  /// chroma limits and that are large, with all the leftovers joining one segment together at most
-  /// 1 / voxel_leftover_ratio of its own size, or small as well with a union still below
-  /// voxel_leftover_size. No plane test (fragments of folds, creases, legs); the ratio keeps
-  /// wrong merges from spoiling the larger segment. 0 turns it off.
+  /// shares the longest border, among those whose mean colour passes the merge pass's colour,
+  /// chroma and brightness ratio limits and that are large, with all the leftovers joining one
+  /// segment together at most 1 / voxel_leftover_ratio of its own size, or small as well with a
+  /// union still below voxel_leftover_size. No plane test (fragments of folds, creases, legs); the
+  /// ratio keeps wrong merges from spoiling the larger segment. 0 turns it off.
   int voxel_leftover_size = 1500;
   double voxel_leftover_ratio = 50.0;
   /// Session 5, leftover merge, off by default (0): a leftover that continues the neighbour's

@@ -45,6 +45,11 @@ inline void validate(const SegmentationParams& params) {
   auto fail = [](const std::string& field, const std::string& why) {
     throw InvalidArgument(why, "SegmentationParams::" + field);
   };
+  // A ratio that may be off: 0, or finite and at least 1.
+  auto off_or_ratio = [&fail](double value, const std::string& field) {
+    if (!(value == 0.0 || value >= 1.0) || !std::isfinite(value))
+      fail(field, "must be 0 (off) or a finite ratio >= 1");
+  };
   if (!(params.distance_factor > 0.0) || !std::isfinite(params.distance_factor) ||
       params.distance_factor >= 1.0)
     fail("distance_factor", "must be in (0, 1)");
@@ -92,11 +97,8 @@ inline void validate(const SegmentationParams& params) {
   if (!(params.voxel_merge_chroma_distance >= 0.0) ||
       !std::isfinite(params.voxel_merge_chroma_distance))
     fail("voxel_merge_chroma_distance", "must be finite and >= 0 (0: off)");
-  for (const auto& [value, name] :
-       {std::pair{params.voxel_colour_ratio, "voxel_colour_ratio"},
-        std::pair{params.voxel_merge_colour_ratio, "voxel_merge_colour_ratio"}})
-    if (!(value == 0.0 || value >= 1.0) || !std::isfinite(value))
-      fail(name, "must be 0 (off) or a finite ratio >= 1");
+  off_or_ratio(params.voxel_colour_ratio, "voxel_colour_ratio");
+  off_or_ratio(params.voxel_merge_colour_ratio, "voxel_merge_colour_ratio");
   if (!(params.voxel_merge_radius >= 0.0) || !std::isfinite(params.voxel_merge_radius))
     fail("voxel_merge_radius", "must be finite and >= 0");
   if (params.voxel_step_ancestors < 0) fail("voxel_step_ancestors", "must be >= 0");
@@ -105,9 +107,7 @@ inline void validate(const SegmentationParams& params) {
   if (params.voxel_leftover_size < 0) fail("voxel_leftover_size", "must be >= 0 (0: off)");
   if (!(params.voxel_leftover_ratio >= 1.0) || !std::isfinite(params.voxel_leftover_ratio))
     fail("voxel_leftover_ratio", "must be finite and >= 1");
-  if (!(params.voxel_leftover_surface_ratio == 0.0 || params.voxel_leftover_surface_ratio >= 1.0) ||
-      !std::isfinite(params.voxel_leftover_surface_ratio))
-    fail("voxel_leftover_surface_ratio", "must be finite and 0 (off) or >= 1");
+  off_or_ratio(params.voxel_leftover_surface_ratio, "voxel_leftover_surface_ratio");
   if (!(params.voxel_leftover_gap >= 0.0 && params.voxel_leftover_gap <= 0.5))
     fail("voxel_leftover_gap", "must be in [0, 0.5] metres (0: off)");
   if (params.voxel_leftover_flush_size < 0)
