@@ -39,6 +39,7 @@ struct SegmentOptions {
   double voxel_border_keep = SegmentationParams{}.voxel_border_keep;
   int voxel_max_segments = SegmentationParams{}.voxel_max_segments;
   double voxel_max_segments_risk = SegmentationParams{}.voxel_max_segments_risk;
+  double voxel_colour_ratio = SegmentationParams{}.voxel_colour_ratio;
   std::vector<double> up{SegmentationParams{}.up.x(), SegmentationParams{}.up.y(),
                          SegmentationParams{}.up.z()};
 };
@@ -78,6 +79,8 @@ void run(const SegmentOptions& o) {
   params.voxel_border_keep = o.voxel_border_keep;
   params.voxel_max_segments = o.voxel_max_segments;
   params.voxel_max_segments_risk = o.voxel_max_segments_risk;
+  params.voxel_colour_ratio = o.voxel_colour_ratio;
+  params.voxel_merge_colour_ratio = o.voxel_colour_ratio;
   params.up = Eigen::Vector3d(o.up[0], o.up[1], o.up[2]);
   SegmentGraphParams graph_params;
   graph_params.context_range =
@@ -161,6 +164,9 @@ const Registration kSegment{
       cmd->add_option("--max-segments-risk", o->voxel_max_segments_risk,
                       "no such join may make more than this share of its host's own points "
                       "(voxels method; inf: a hard cap)");
+      cmd->add_option("--colour-ratio", o->voxel_colour_ratio,
+                      "brightness ratio limit of the growth's and the merges' colour tests: "
+                      "(max + 10) / (min + 10) of the channel means (voxels method; 0: off)");
       cmd->add_option("--up", o->up,
                       "X Y Z: the world's up direction, used by the slab edges only (voxels "
                       "method; default 0 0 1; an upright camera's optical frame: 0 -1 0)")

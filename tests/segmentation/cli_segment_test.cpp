@@ -198,6 +198,30 @@ TEST(CliSegment, MaxSegments) {
   }
 }
 
+TEST(CliSegment, ColourRatio) {
+  test::TempDir dir;
+  const std::string in = write_fused_room(dir);
+  const std::string opts = "' --json --voxel-size 0.04 --voxel-min-segment-size 30";
+  const Scene fused = read_scene_bundle(dir.path() / "fused");
+  SegmentationParams prm;
+  prm.voxel_size = 0.04;
+  prm.voxel_min_segment_size = 30;
+  // Off: the CLI's labels are segment_scene's with both ratio tests off.
+  CliResult r = run_cli("segment " + in + " --out '" + (dir.path() / "a").string() + opts +
+                        " --colour-ratio 0");
+  ASSERT_EQ(r.code, 0) << r.err;
+  prm.voxel_colour_ratio = 0.0;
+  prm.voxel_merge_colour_ratio = 0.0;
+  EXPECT_EQ(read_scene_bundle(dir.path() / "a").segment, segment_scene(fused, prm).segment);
+  // A bad value reaches the library's check of each (growth first): one line, nothing written.
+  r = run_cli("segment " + in + " --out '" + (dir.path() / "b").string() + opts +
+              " --colour-ratio 0.5");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_NE(r.err.find("voxel_colour_ratio"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir.path() / "b"));
+}
+
 TEST(CliSegment, AllNaNCloudIsATypedError) {
   test::TempDir dir;
   Scene s;
