@@ -166,14 +166,26 @@ TEST(CliSegment, UpSlabEdgeAndBorderPoints) {
   EXPECT_FALSE(fs::exists(dir.path() / "c"));
 }
 
+/// The fused room as the CLI tests of the voxel options run it: the input's path, the options
+/// they share (4 cm voxels, segments of 30 points; after the quoted output path) and the scene
+/// with segment_scene's parameters for those options.
+struct VoxelCliRoom {
+  std::string in, opts = "' --json --voxel-size 0.04 --voxel-min-segment-size 30";
+  Scene fused;
+  SegmentationParams prm;
+};
+VoxelCliRoom voxel_cli_room(const test::TempDir& dir) {
+  VoxelCliRoom room;
+  room.in = write_fused_room(dir);
+  room.fused = read_scene_bundle(dir.path() / "fused");
+  room.prm.voxel_size = 0.04;
+  room.prm.voxel_min_segment_size = 30;
+  return room;
+}
+
 TEST(CliSegment, MaxSegments) {
   test::TempDir dir;
-  const std::string in = write_fused_room(dir);
-  const std::string opts = "' --json --voxel-size 0.04 --voxel-min-segment-size 30";
-  const Scene fused = read_scene_bundle(dir.path() / "fused");
-  SegmentationParams prm;
-  prm.voxel_size = 0.04;
-  prm.voxel_min_segment_size = 30;
+  auto [in, opts, fused, prm] = voxel_cli_room(dir);
   const int segments = segment_scene(fused, prm).num_segments;
   ASSERT_GE(segments, 4);
   // A hard cap at half the count: the CLI's labels are segment_scene's with it, and fewer.
@@ -199,23 +211,32 @@ TEST(CliSegment, MaxSegments) {
 }
 
 TEST(CliSegment, ColourRatio) {
+  // A dark grey and a black part of one floor (testing::two_tone_floor) as a plain PCD: one
+  // segment without the ratio tests, two with both (the default; either alone gives one).
   test::TempDir dir;
-  const std::string in = write_fused_room(dir);
-  const std::string opts = "' --json --voxel-size 0.04 --voxel-min-segment-size 30";
-  const Scene fused = read_scene_bundle(dir.path() / "fused");
-  SegmentationParams prm;
-  prm.voxel_size = 0.04;
-  prm.voxel_min_segment_size = 30;
-  // Off: the CLI's labels are segment_scene's with both ratio tests off.
-  CliResult r = run_cli("segment " + in + " --out '" + (dir.path() / "a").string() + opts +
-                        " --colour-ratio 0");
-  ASSERT_EQ(r.code, 0) << r.err;
-  prm.voxel_colour_ratio = 0.0;
-  prm.voxel_merge_colour_ratio = 0.0;
-  EXPECT_EQ(read_scene_bundle(dir.path() / "a").segment, segment_scene(fused, prm).segment);
-  // A bad value reaches the library's check of each (growth first): one line, nothing written.
-  r = run_cli("segment " + in + " --out '" + (dir.path() / "b").string() + opts +
-              " --colour-ratio 0.5");
+  write_pcd(testing::two_tone_floor({27, 27, 30}, {10, 10, 12}), dir.path() / "floor.pcd");
+  const std::string in = "'" + (dir.path() / "floor.pcd").string() + "'";
+  const Scene floor = read_point_cloud(dir.path() / "floor.pcd");  // as the CLI reads it
+  SegmentationParams prm = SegmentationParams::fused_scene();
+  auto labels = [&](double growth, double merges) {
+    prm.voxel_colour_ratio = growth;
+    prm.voxel_merge_colour_ratio = merges;
+    return segment_scene(floor, prm).segment;
+  };
+  ASSERT_EQ(labels(1.5, 0.0), labels(0.0, 0.0));
+  ASSERT_EQ(labels(0.0, 1.5), labels(0.0, 0.0));
+  ASSERT_NE(labels(1.5, 1.5), labels(0.0, 0.0));
+  // So the option sets both: the CLI's labels are segment_scene's with both at its value.
+  for (const char* ratio : {"0", "1.5"}) {
+    const fs::path out = dir.path() / (std::string("r") + ratio);
+    const CliResult r = run_cli("segment " + in + " --out '" + out.string() +
+                                "' --method voxels --colour-ratio " + ratio);
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_EQ(read_scene_bundle(out).segment, labels(std::stod(ratio), std::stod(ratio))) << ratio;
+  }
+  // A bad value reaches the library's check (the growth's first): one line, nothing written.
+  const CliResult r = run_cli("segment " + in + " --out '" + (dir.path() / "b").string() +
+                              "' --method voxels --colour-ratio 0.5");
   EXPECT_EQ(r.code, 1);
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   EXPECT_NE(r.err.find("voxel_colour_ratio"), std::string::npos) << r.err;

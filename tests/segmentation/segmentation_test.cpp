@@ -738,27 +738,6 @@ TEST(VoxelSegmentation, LeftoverGapJoinsAPieceOfTheSurfaceBeyondAShadow) {
   EXPECT_NE(up.segment[piece], up.segment[0]);
 }
 
-/// A 1.2 m x 1.2 m floor (z = 0, points every 5 mm) seen from 1.3 m above, of colour `near`
-/// where y < 0.36 and `far` where y >= 0.45, blended linearly in between (a colour edge blurred
-/// over six 1.5 cm voxels, so that the step between a voxel and the voxel it is reached from, and
-/// the two before that, passes the growth's distance test of 20). The whole floor's colour is
-/// also scaled by 1 + (shade - 1) x / 1.2 (smooth shading of one surface).
-Scene two_tone_floor(const Eigen::Vector3f& near, const Eigen::Vector3f& far, float shade = 1.0f) {
-  Scene s;
-  s.sensor_origin = Eigen::Vector3d(0.6, 0.6, 1.3);
-  for (int i = 0; i < 240; ++i)
-    for (int j = 0; j < 240; ++j) {
-      const float x = 0.0025f + 0.005f * i, y = 0.0025f + 0.005f * j;
-      s.xyz.emplace_back(x, y, 0.0f);
-      const float t = std::clamp((y - 0.36f) / 0.09f, 0.0f, 1.0f);
-      const Eigen::Vector3f c = (near * (1.0f - t) + far * t) * (1.0f + (shade - 1.0f) * x / 1.2f);
-      s.rgb.push_back(Rgb{static_cast<std::uint8_t>(std::lround(c.x())),
-                          static_cast<std::uint8_t>(std::lround(c.y())),
-                          static_cast<std::uint8_t>(std::lround(c.z()))});
-    }
-  return s;
-}
-
 TEST(VoxelSegmentation, BrightnessRatioSeparatesDarkColours) {
   // A dark grey foot rail (27, 27, 30) flush with a black leg panel (10, 10, 12), as in the
   // simulated offices: 30 apart (Euclidean), within the growth's region limit of 35 and the
@@ -774,7 +753,7 @@ TEST(VoxelSegmentation, BrightnessRatioSeparatesDarkColours) {
     prm.voxel_merge_colour_ratio = merges;
     return segment_scene(s, prm).num_segments;
   };
-  const Scene dark = two_tone_floor(grey, black);
+  const Scene dark = testing::two_tone_floor(grey, black);
   EXPECT_EQ(count(dark, 0.0, 0.0), 1);
   // With both (the defaults; brightness + 10: 38 / 20.7 = 1.84 > 1.5), two segments, split in
   // the blend.
@@ -796,8 +775,8 @@ TEST(VoxelSegmentation, BrightnessRatioSeparatesDarkColours) {
   // Not split: the same colours 140 brighter (ratio 1.1), nor a black floor whose shading rises
   // by 80% across it (any two of its voxels within 1.42 of each other).
   const Eigen::Vector3f lift(140, 140, 140);
-  EXPECT_EQ(count(two_tone_floor(grey + lift, black + lift), 1.5, 1.5), 1);
-  EXPECT_EQ(count(two_tone_floor(black, black, 1.8f), 1.5, 1.5), 1);
+  EXPECT_EQ(count(testing::two_tone_floor(grey + lift, black + lift), 1.5, 1.5), 1);
+  EXPECT_EQ(count(testing::two_tone_floor(black, black, 1.8f), 1.5, 1.5), 1);
 }
 
 /// The segment cap's scene: floor_with_cut_off_piece's floor and piece (flat), four flush patches
