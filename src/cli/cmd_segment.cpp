@@ -164,9 +164,11 @@ const Registration kSegment{
       cmd->add_option("--max-segments-risk", o->voxel_max_segments_risk,
                       "no such join may make more than this share of its host's own points "
                       "(voxels method; inf: a hard cap)");
-      cmd->add_option("--colour-ratio", o->voxel_colour_ratio,
-                      "brightness ratio limit of the growth's and the merges' colour tests: "
-                      "(max + 10) / (min + 10) of the channel means (voxels method; 0: off)");
+      cmd->add_option(
+          "--colour-ratio", o->voxel_colour_ratio,
+          "brightness ratio limit of the growth's and the merges' colour tests: "
+          "(max + 10) / (min + 10) of the two colours' brightnesses (mean of R, G, B; voxels "
+          "method; default 1.5; 0: off)");
       cmd->add_option("--up", o->up,
                       "X Y Z: the world's up direction, used by the slab edges only (voxels "
                       "method; default 0 0 1; an upright camera's optical frame: 0 -1 0)")

@@ -1026,7 +1026,8 @@ std::vector<std::uint32_t> merge_segments(const Voxels& vx, const std::vector<st
   if (!(params.voxel_merge_angle_deg > 0.0)) return parent;
   std::vector<PlaneSums> sums(nr);
   const bool colour = !vx.colour.empty() && (params.voxel_merge_colour_distance > 0.0 ||
-                                             params.voxel_merge_chroma_distance > 0.0);
+                                             params.voxel_merge_chroma_distance > 0.0 ||
+                                             params.voxel_merge_colour_ratio > 0.0);
   std::vector<Eigen::Vector3d> colour_sum(colour ? nr : 0, Eigen::Vector3d::Zero());
   for (std::size_t c = 0; c < vx.size(); ++c) {
     if (label[c] == kNone) continue;
@@ -1148,7 +1149,8 @@ std::vector<std::uint32_t> merge_segments(const Voxels& vx, const std::vector<st
 /// The leftover merge (SegmentationParams::voxel_leftover_size, voxel_leftover_ratio), smallest
 /// segments first: a segment with fewer than voxel_leftover_size points joins the adjacent
 /// segment (at least kMinPairs voxel pairs of border) with which it shares the longest border,
-/// among those whose mean colour is within the merge pass's colour and chroma limits and that are
+/// among those whose mean colour is within the merge pass's colour, chroma and brightness ratio
+/// limits (merge_colours_match) and that are
 /// either large with all the leftovers that join them together at most 1 / voxel_leftover_ratio
 /// of their own size (so a wrong merge cannot spoil them) or small themselves with a union still
 /// below voxel_leftover_size (so fragments of one small thing gather without growing past the

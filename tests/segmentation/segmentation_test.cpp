@@ -767,7 +767,7 @@ TEST(VoxelSegmentation, BrightnessRatioSeparatesDarkColours) {
   int wrong = 0;
   for (std::size_t p = 0; p < dark.size(); ++p)
     wrong += on.segment[p] != (dark.xyz[p].y() < 0.405f ? near : far);
-  EXPECT_LT(wrong, 240 * 9);  // at most half of the blend's 18 point rows
+  EXPECT_LT(wrong, 240 * 9);  // fewer than half of the blend's 18 point rows
   // Each test is needed: the growth's splits the floor (its distance tests do not), and the
   // merges' keeps the merge pass from joining the two parts again.
   EXPECT_EQ(count(dark, 0.0, 1.5), 1);
