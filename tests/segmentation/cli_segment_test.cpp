@@ -99,6 +99,15 @@ std::string write_fused_room(const test::TempDir& dir) {
   return "'" + (dir.path() / "fused").string() + "'";
 }
 
+/// A run that must fail as bad input does: exit code 1, one line on stderr naming `what`, nothing
+/// written at `out`.
+void expect_one_line_error(const CliResult& r, const std::string& what, const fs::path& out) {
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_NE(r.err.find(what), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+}
+
 TEST(CliSegment, MethodChoice) {
   test::TempDir dir;
   const std::string in = write_fused_room(dir);
@@ -123,10 +132,26 @@ TEST(CliSegment, MethodChoice) {
   EXPECT_FALSE(fs::exists(dir.path() / "c"));
 }
 
+/// The fused room as the CLI tests of the voxel options run it: the input's path, the options
+/// they share (4 cm voxels, segments of 30 points; after the quoted output path) and the scene
+/// with segment_scene's parameters for those options.
+struct VoxelCliRoom {
+  std::string in, opts = "' --json --voxel-size 0.04 --voxel-min-segment-size 30";
+  Scene fused;
+  SegmentationParams prm;
+};
+VoxelCliRoom voxel_cli_room(const test::TempDir& dir) {
+  VoxelCliRoom room;
+  room.in = write_fused_room(dir);
+  room.fused = read_scene_bundle(dir.path() / "fused");
+  room.prm.voxel_size = 0.04;
+  room.prm.voxel_min_segment_size = 30;
+  return room;
+}
+
 TEST(CliSegment, UpSlabEdgeAndBorderPoints) {
   test::TempDir dir;
-  const std::string in = write_fused_room(dir);
-  const std::string opts = "' --json --voxel-size 0.04 --voxel-min-segment-size 30";
+  auto [in, opts, fused, prm] = voxel_cli_room(dir);
   CliResult r = run_cli("segment " + in + " --out '" + (dir.path() / "a").string() + opts +
                         " --up 0 -1 0 --slab-edge 0");
   ASSERT_EQ(r.code, 0) << r.err;
@@ -138,16 +163,9 @@ TEST(CliSegment, UpSlabEdgeAndBorderPoints) {
         {" --border-colour-weight -1", "voxel_border_colour_weight"},
         {" --border-keep 200", "voxel_border_keep"}}) {
     r = run_cli("segment " + in + " --out '" + (dir.path() / "b").string() + opts + bad);
-    EXPECT_EQ(r.code, 1) << bad;
-    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
-    EXPECT_NE(r.err.find(name), std::string::npos) << r.err;
-    EXPECT_FALSE(fs::exists(dir.path() / "b"));
+    expect_one_line_error(r, name, dir.path() / "b");
   }
   // The border-point options reach the library: the CLI's labels are segment_scene's with them.
-  const Scene fused = read_scene_bundle(dir.path() / "fused");
-  SegmentationParams prm;
-  prm.voxel_size = 0.04;
-  prm.voxel_min_segment_size = 30;
   for (const auto& [flags, on, weight, keep] :
        {std::tuple<std::string, bool, double, double>{" --no-border-points", false, 2.0, 0.5},
         {" --border-colour-weight 0 --border-keep 0", true, 0.0, 0.0}}) {
@@ -164,23 +182,6 @@ TEST(CliSegment, UpSlabEdgeAndBorderPoints) {
   r = run_cli("segment " + in + " --out '" + (dir.path() / "c").string() + opts + " --up 0 1");
   EXPECT_NE(r.code, 0);
   EXPECT_FALSE(fs::exists(dir.path() / "c"));
-}
-
-/// The fused room as the CLI tests of the voxel options run it: the input's path, the options
-/// they share (4 cm voxels, segments of 30 points; after the quoted output path) and the scene
-/// with segment_scene's parameters for those options.
-struct VoxelCliRoom {
-  std::string in, opts = "' --json --voxel-size 0.04 --voxel-min-segment-size 30";
-  Scene fused;
-  SegmentationParams prm;
-};
-VoxelCliRoom voxel_cli_room(const test::TempDir& dir) {
-  VoxelCliRoom room;
-  room.in = write_fused_room(dir);
-  room.fused = read_scene_bundle(dir.path() / "fused");
-  room.prm.voxel_size = 0.04;
-  room.prm.voxel_min_segment_size = 30;
-  return room;
 }
 
 TEST(CliSegment, MaxSegments) {
@@ -203,10 +204,7 @@ TEST(CliSegment, MaxSegments) {
        {std::pair<std::string, std::string>{" --max-segments -1", "voxel_max_segments"},
         {" --max-segments-risk -0.5", "voxel_max_segments_risk"}}) {
     r = run_cli("segment " + in + " --out '" + (dir.path() / "b").string() + opts + bad);
-    EXPECT_EQ(r.code, 1) << bad;
-    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
-    EXPECT_NE(r.err.find(name), std::string::npos) << r.err;
-    EXPECT_FALSE(fs::exists(dir.path() / "b"));
+    expect_one_line_error(r, name, dir.path() / "b");
   }
 }
 
@@ -237,10 +235,7 @@ TEST(CliSegment, ColourRatio) {
   // A bad value reaches the library's check (the growth's first): one line, nothing written.
   const CliResult r = run_cli("segment " + in + " --out '" + (dir.path() / "b").string() +
                               "' --method voxels --colour-ratio 0.5");
-  EXPECT_EQ(r.code, 1);
-  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
-  EXPECT_NE(r.err.find("voxel_colour_ratio"), std::string::npos) << r.err;
-  EXPECT_FALSE(fs::exists(dir.path() / "b"));
+  expect_one_line_error(r, "voxel_colour_ratio", dir.path() / "b");
 }
 
 TEST(CliSegment, AllNaNCloudIsATypedError) {
@@ -253,11 +248,8 @@ TEST(CliSegment, AllNaNCloudIsATypedError) {
   write_pcd(s, dir.path() / "nan.pcd");
   const CliResult r = run_cli("segment '" + (dir.path() / "nan.pcd").string() + "' --out '" +
                               (dir.path() / "o.pcd").string() + "'");
-  EXPECT_EQ(r.code, 1);
-  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
-  EXPECT_NE(r.err.find("finite"), std::string::npos) << r.err;
+  expect_one_line_error(r, "finite", dir.path() / "o.pcd");
   EXPECT_EQ(r.out, "");
-  EXPECT_FALSE(fs::exists(dir.path() / "o.pcd"));
 }
 
 TEST(CliSegment, EmptyCloudIsATypedError) {
