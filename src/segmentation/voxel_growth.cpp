@@ -3,7 +3,8 @@
 // centroids in a depth-scaled ball -> region growing over 26-adjacent voxels (flattest seeds first)
 // -> split of grown regions made of two parallel surfaces -> merge pass over adjacent segments ->
 // small-segment policy -> leftover merge -> segment cap -> labels back to the points, where the
-// points of voxels at a segment border may go to an adjacent segment (border points) -> slab edges.
+// points of voxels at a segment border may go to an adjacent segment (border points) -> slab edges
+// -> segments that the border points left below the minimum size give their points away.
 #include "voxel_growth.hpp"
 
 #include <Eigen/Eigenvalues>
@@ -21,6 +22,7 @@
 #include <unordered_map>
 
 #include "absorb_rounds.hpp"
+#include "emptied_segments.hpp"
 #include "parallel_for.hpp"
 #include "voxel_grid.hpp"
 
@@ -2053,6 +2055,13 @@ VoxelGrowth grow_voxels(const Scene& scene, const std::vector<std::uint32_t>& va
     for (std::uint32_t c : move_slab_edges(vx, params, origin, label, num_ranks))
       for (std::uint32_t k = grid.cell_begin(c); k < grid.cell_end(c); ++k)
         out.rank[grid.original(k)] = label[c];
+  // Segments that the border points left with a handful of points give them away
+  // (emptied_segments.hpp).
+  if (params.voxel_border_points) {
+    std::vector<std::int32_t> whole(scene.size(), kNone);
+    for (std::size_t s = 0; s < grid.size(); ++s) whole[grid.original(s)] = label[grid.cell_of(s)];
+    absorb_emptied_segments(whole, num_ranks, params.voxel_min_segment_size, out.rank);
+  }
   return out;
 }
 
