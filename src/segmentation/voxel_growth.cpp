@@ -1152,17 +1152,16 @@ std::vector<std::uint32_t> merge_segments(const Voxels& vx, const std::vector<st
 /// segments first: a segment with fewer than voxel_leftover_size points joins the adjacent
 /// segment (at least kMinPairs voxel pairs of border) with which it shares the longest border,
 /// among those whose mean colour is within the merge pass's colour, chroma and brightness ratio
-/// limits (merge_colours_match) and that are
-/// either large with all the leftovers that join them together at most 1 / voxel_leftover_ratio
-/// of their own size (so a wrong merge cannot spoil them) or small themselves with a union still
-/// below voxel_leftover_size (so fragments of one small thing gather without growing past the
-/// limit). Sizes, colours and borders are updated as segments join. With voxel_leftover_gap, a
-/// leftover that joins no adjacent segment may join, under the same colour tests and caps, a
-/// segment whose voxels lie within the gap and whose surface it continues (the surface test
-/// below): a piece of one surface cut off by an occlusion shadow. With voxel_leftover_flush_size,
-/// a leftover may also join an adjacent segment whose surface it continues whatever their colours
-/// and the caps, as long as their union stays below that size. Returns the union-find parent
-/// array over ranks.
+/// limits (merge_colours_match) and that are either large with all the leftovers that join them
+/// together at most 1 / voxel_leftover_ratio of their own size (so a wrong merge cannot spoil
+/// them) or small themselves with a union still below voxel_leftover_size (so fragments of one
+/// small thing gather without growing past the limit). Sizes, colours and borders are updated
+/// as segments join. With voxel_leftover_gap, a leftover that joins no adjacent segment may join,
+/// under the same colour tests and caps, a segment whose voxels lie within the gap and whose
+/// surface it continues (the surface test below): a piece of one surface cut off by an occlusion
+/// shadow. With voxel_leftover_flush_size, a leftover may also join an adjacent segment whose
+/// surface it continues whatever their colours and the caps, as long as their union stays below
+/// that size. Returns the union-find parent array over ranks.
 std::vector<std::uint32_t> merge_leftovers(const Voxels& vx, const std::vector<std::int32_t>& label,
                                            int num_ranks, const SegmentationParams& params,
                                            const Tolerance& tau, const RankPairs& apart = {}) {
@@ -2055,8 +2054,8 @@ VoxelGrowth grow_voxels(const Scene& scene, const std::vector<std::uint32_t>& va
     for (std::uint32_t c : move_slab_edges(vx, params, origin, label, num_ranks))
       for (std::uint32_t k = grid.cell_begin(c); k < grid.cell_end(c); ++k)
         out.rank[grid.original(k)] = label[c];
-  // Segments that the border points left with a handful of points give them away
-  // (emptied_segments.hpp).
+  // Segments that the border points took below voxel_min_segment_size give their points away
+  // (emptied_segments.hpp). After the slab edges, so that `whole` holds their moves too.
   if (params.voxel_border_points) {
     std::vector<std::int32_t> whole(scene.size(), kNone);
     for (std::size_t s = 0; s < grid.size(); ++s) whole[grid.original(s)] = label[grid.cell_of(s)];
