@@ -183,6 +183,17 @@ BENCHMARK(BM_Scenelab_SimHome)->Unit(benchmark::kMillisecond)->UseRealTime()->It
 BENCHMARK(BM_Scenelab_SimHome_NoCap)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 BENCHMARK(BM_Scenelab_SimHome_HardCap)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 
+// Session 13: the cost of the stepped bands (voxel_slab_band = 0: off), on the same home.
+void BM_Scenelab_SimHome_NoSlabBand(benchmark::State& state) {
+  SegmentationParams p;
+  p.voxel_slab_band = 0.0;
+  run_scenelab(state, sim_home(), p);
+}
+BENCHMARK(BM_Scenelab_SimHome_NoSlabBand)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(3);
+
 }  // namespace
 }  // namespace scenelab
 

@@ -1,5 +1,5 @@
 // `scenelab segment SCENE --out SCENE [--json] [--method auto|points|voxels] [--slab-edge M]
-// [--up X Y Z]`:
+// [--slab-band M] [--up X Y Z]`:
 // region-growing segmentation and the segment graph of a scene bundle or a plain PCD/PLY file;
 // writes the scene with a segment id per point (a bundle, or a PCD when --out ends in .pcd) and
 // reports points, segments, edges and seconds.
@@ -34,6 +34,7 @@ struct SegmentOptions {
   double voxel_size = SegmentationParams{}.voxel_size;
   int voxel_min_segment_size = SegmentationParams{}.voxel_min_segment_size;
   double voxel_slab_edge = SegmentationParams{}.voxel_slab_edge;
+  double voxel_slab_band = SegmentationParams{}.voxel_slab_band;
   bool no_border_points = false;
   double voxel_border_colour_weight = SegmentationParams{}.voxel_border_colour_weight;
   double voxel_border_keep = SegmentationParams{}.voxel_border_keep;
@@ -74,6 +75,7 @@ void run(const SegmentOptions& o) {
   params.voxel_size = o.voxel_size;
   params.voxel_min_segment_size = o.voxel_min_segment_size;
   params.voxel_slab_edge = o.voxel_slab_edge;
+  params.voxel_slab_band = o.voxel_slab_band;
   params.voxel_border_points = !o.no_border_points;
   params.voxel_border_colour_weight = o.voxel_border_colour_weight;
   params.voxel_border_keep = o.voxel_border_keep;
@@ -148,6 +150,9 @@ const Registration kSegment{
       cmd->add_option("--slab-edge", o->voxel_slab_edge,
                       "metres: a top's edge face within this below an up-facing top joins it "
                       "(voxels method; 0: off)");
+      cmd->add_option("--slab-band", o->voxel_slab_band,
+                      "metres: a top's front standing proud of the face below it, down to this "
+                      "below the top, joins it down to its step (voxels method; 0: off)");
       cmd->add_flag("--no-border-points", o->no_border_points,
                     "every point takes its voxel's segment (voxels method; default: the points "
                     "of voxels at a segment border go to the segment whose local plane and "

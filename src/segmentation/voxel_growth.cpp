@@ -7,6 +7,7 @@
 // -> segments that the border points left below the minimum size give their points away.
 #include "voxel_growth.hpp"
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <array>
@@ -17,6 +18,7 @@
 #include <functional>
 #include <limits>
 #include <numeric>
+#include <optional>
 #include <queue>
 #include <tuple>
 #include <unordered_map>
@@ -1721,6 +1723,65 @@ void settle_small_segments(const Voxels& vx, const SegmentationParams& params, c
   }
 }
 
+/// A stepped band below a slab's crease (voxel_slab_band): the face below the crease in two
+/// levels, the upper one standing proud of the lower one by a step (a sofa's seat cushion fronts
+/// over its frame, a desk top's edge over its drawers).
+struct StepBand {
+  double height = 0.0;              ///< where the step lies (below the top's plane: negative)
+  double step = 0.0;                ///< the upper level's offset over the lower one's
+  double level = 0.0, slope = 0.0;  ///< the lower level's offset: level + slope * height
+};
+
+constexpr double kBandBelow = 0.06;     // metres of the face below the step that must be seen
+constexpr double kBandMinStep = 0.004;  // metres
+constexpr double kBandMaxStep = 0.02;   // metres: deeper is another face, not a proud band
+constexpr double kBandMinT = 5.0;       // the step's t statistic
+constexpr int kBandMinSide = 8;         // voxels above and below the step
+
+/// The step of a band deeper than `w` (by at least a voxel) and at most `band` below the crease
+/// in `profile`, (height below the top's plane, offset along the face's normal) per voxel: the
+/// height (from -w down to -band, in half-voxel steps, with kBandBelow of the face below it)
+/// whose model offset = level + slope * height + step * [height above it] fits best (least
+/// squares); taken when the step is kBandMinStep to kBandMaxStep proud and its t statistic at
+/// least kBandMinT. The slope takes a face's tilt (a plane fit over both levels tilts).
+std::optional<StepBand> find_step_band(const std::vector<Eigen::Vector2d>& profile, double w,
+                                       double band, double vs) {
+  if (profile.empty()) return std::nullopt;
+  double lowest = 0.0;
+  for (const Eigen::Vector2d& x : profile) lowest = std::min(lowest, x.x());
+  std::optional<StepBand> best;
+  double best_rss = std::numeric_limits<double>::infinity(), best_t = 0.0;
+  for (double at = -w; at >= -band - 1e-9; at -= 0.5 * vs) {
+    if (at - lowest < kBandBelow) break;
+    Eigen::Matrix3d a = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d b = Eigen::Vector3d::Zero();
+    double oo = 0.0;
+    int above = 0, below = 0;
+    for (const Eigen::Vector2d& x : profile) {
+      const Eigen::Vector3d f(1.0, x.x(), x.x() > at ? 1.0 : 0.0);
+      ++(x.x() > at ? above : below);
+      a += f * f.transpose();
+      b += f * x.y();
+      oo += x.y() * x.y();
+    }
+    if (above < kBandMinSide || below < kBandMinSide) continue;
+    const Eigen::LDLT<Eigen::Matrix3d> ldlt(a);
+    if (ldlt.info() != Eigen::Success) continue;
+    const Eigen::Vector3d beta = ldlt.solve(b);
+    const double rss = std::max(0.0, oo - beta.dot(b));
+    if (!(rss < best_rss)) continue;
+    const double sigma2 = rss / (above + below - 3);
+    const double var_step = ldlt.solve(Eigen::Vector3d::UnitZ()).z();
+    best_rss = rss;
+    best_t = beta.z() / std::sqrt(std::max(1e-18, sigma2 * var_step));
+    best = StepBand{at, beta.z(), beta.x(), beta.y()};
+  }
+  if (!best || best->step < kBandMinStep || best->step > kBandMaxStep || best_t < kBandMinT ||
+      -best->height < w + vs - 1e-9)
+    return std::nullopt;
+  return best;
+}
+
 /// Slab edges (voxel_slab_edge): along a convex crease under a face that looks up (a table top,
 /// a seat, a shelf board), the top's own edge face (a few centimetres tall, flush with or a few
 /// millimetres proud of the face below) is grown into the segment below it, whose normals it
@@ -1738,6 +1799,12 @@ void settle_small_segments(const Voxels& vx, const SegmentationParams& params, c
 /// than kMaxOfSide of its points keeps them all (it is a narrow face itself), and a top whose
 /// remaining claims exceed kMaxShare times its own points takes none (its voxels stay in R, also
 /// those that a second top claimed less closely). Then they are applied; returns the voxels moved.
+/// Stepped bands (voxel_slab_band): before the band of depth w is claimed, R's voxels in the
+/// columns of the border (within a voxel of a border voxel along the crease) down to
+/// voxel_slab_band + kBandBelow below T's plane give a profile of offset against height; when
+/// find_step_band finds a step in it, R's voxels above the step (within a voxel of it: those whose
+/// offset lies nearer the upper level) in those columns are claimed instead, and such claims are
+/// exempt from the kMaxOfSide rule (R goes on below the step: it is no narrow face).
 std::vector<std::uint32_t> move_slab_edges(const Voxels& vx, const SegmentationParams& params,
                                            const Eigen::Vector3f& origin,
                                            std::vector<std::int32_t>& label, int num_ranks) {
@@ -1752,6 +1819,7 @@ std::vector<std::uint32_t> move_slab_edges(const Voxels& vx, const SegmentationP
   const std::size_t nv = vx.size();
   const std::size_t nr = static_cast<std::size_t>(num_ranks);
   const double w = params.voxel_slab_edge;
+  const double band = params.voxel_slab_band;
   const double vs = params.voxel_size;
   const double above = 0.5 * vs;
   const Eigen::Vector3d up = params.up.stableNormalized();
@@ -1823,6 +1891,7 @@ std::vector<std::uint32_t> move_slab_edges(const Voxels& vx, const SegmentationP
   const int top_hops = static_cast<int>(std::ceil(kTopDepth / vs - 1e-9)) + 1;
   std::vector<std::int32_t> claim(nv, kNone);
   std::vector<float> claim_h(nv, 0.0f);
+  std::vector<char> claim_step(nv, 0);  // claimed as part of a stepped band
   for (Border& br : borders) {
     const std::int32_t r = br.r, t = br.t;
     std::vector<std::uint32_t>& seeds_r = br.r_side;
@@ -1848,28 +1917,81 @@ std::vector<std::uint32_t> move_slab_edges(const Voxels& vx, const SegmentationP
     if (pt.normal.dot(pr.mean - pt.mean) >= 0.0 || pr.normal.dot(pt.mean - pr.mean) >= 0.0)
       continue;
     auto height = [&](std::uint32_t c) { return pt.normal.dot(pos(c) - pt.mean); };
+    auto offset = [&](std::uint32_t c) { return pr.normal.dot(pos(c) - pr.mean); };
+    // Stepped band (voxel_slab_band): R's voxels below the crease, in the columns of its border.
+    const Eigen::Vector3d along = pr.normal.cross(pt.normal);  // the crease's direction
+    const double along_norm = along.norm();
+    std::vector<char> column;  // columns (one voxel wide, along the crease) next to the border
+    std::int64_t column0 = 0;
+    auto column_of = [&](std::uint32_t c) {
+      return static_cast<std::int64_t>(std::floor(along.dot(pos(c)) / (along_norm * vs)));
+    };
+    auto in_columns = [&](std::uint32_t c) {
+      const std::int64_t k = column_of(c) - column0;
+      return k >= 0 && k < static_cast<std::int64_t>(column.size()) &&
+             column[static_cast<std::size_t>(k)] != 0;
+    };
+    std::optional<StepBand> step;
+    if (band > w && along_norm > 0.5) {
+      std::int64_t lo = std::numeric_limits<std::int64_t>::max();
+      std::int64_t hi = std::numeric_limits<std::int64_t>::min();
+      for (std::uint32_t c : seeds_r) {
+        lo = std::min(lo, column_of(c));
+        hi = std::max(hi, column_of(c));
+      }
+      column0 = lo - 1;
+      column.assign(static_cast<std::size_t>(hi - lo + 3), 0);
+      for (std::uint32_t c : seeds_r) {
+        const auto k = static_cast<std::size_t>(column_of(c) - column0);
+        column[k - 1] = column[k] = column[k + 1] = 1;
+      }
+      const double reach = band + kBandBelow;
+      auto in_profile = [&](std::uint32_t c) {
+        const double h = height(c);
+        return h > -reach && h < above && in_columns(c);
+      };
+      std::vector<std::uint32_t> start;
+      for (std::uint32_t c : seeds_r)
+        if (in_profile(c)) start.push_back(c);
+      const int profile_hops = static_cast<int>(std::ceil(reach / vs)) + 3;
+      std::vector<Eigen::Vector2d> profile;  // (height, offset), the crease's voxels left out
+      for (std::uint32_t c : search(start, r, profile_hops, in_profile))
+        if (height(c) <= -vs) profile.emplace_back(height(c), offset(c));
+      step = find_step_band(profile, w, band, vs);
+    }
+    // With a step, R's voxels above it join T, and those within a voxel of it when their offset
+    // lies nearer the band's level than the face's below; else the band of depth w.
     auto in_band = [&](std::uint32_t c) {
       const double h = height(c);
-      return h > -w && h < above;
+      if (!(h < above)) return false;
+      if (!step) return h > -w;
+      if (!in_columns(c) || h < step->height - vs) return false;
+      if (h > step->height + vs) return true;
+      return offset(c) - (step->level + step->slope * h) > 0.5 * step->step;
     };
     std::vector<std::uint32_t> start;
     for (std::uint32_t c : seeds_r)
       if (in_band(c)) start.push_back(c);
-    for (std::uint32_t c : search(start, r, hops, in_band)) {
+    const int band_hops =
+        step ? static_cast<int>(std::ceil(-step->height / vs + 1.5 - 1e-9)) + 1 : hops;
+    for (std::uint32_t c : search(start, r, band_hops, in_band)) {
       const auto h = static_cast<float>(std::abs(height(c)));
       if (claim[c] == kNone || h < claim_h[c]) {
         claim[c] = t;
         claim_h[c] = h;
+        claim_step[c] = step ? 1 : 0;
       }
     }
   }
   // An R that would lose more than kMaxOfSide of its points is a narrow face itself.
+  // (A stepped band is not: R goes on at least kBandBelow below its step.)
   std::vector<std::int64_t> lost(nr, 0);
   for (std::size_t c = 0; c < nv; ++c)
-    if (claim[c] != kNone) lost[static_cast<std::size_t>(label[c])] += vx.count[c];
+    if (claim[c] != kNone && claim_step[c] == 0)
+      lost[static_cast<std::size_t>(label[c])] += vx.count[c];
   for (std::size_t c = 0; c < nv; ++c) {
     const auto r = static_cast<std::size_t>(label[c]);
-    if (claim[c] != kNone &&
+    if (claim[c] != kNone && claim_step[c] == 0 &&
         static_cast<double>(lost[r]) > kMaxOfSide * static_cast<double>(points[r]))
       claim[c] = kNone;
   }

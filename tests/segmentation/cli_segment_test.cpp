@@ -153,13 +153,15 @@ TEST(CliSegment, UpSlabEdgeAndBorderPoints) {
   test::TempDir dir;
   auto [in, opts, fused, prm] = voxel_cli_room(dir);
   CliResult r = run_cli("segment " + in + " --out '" + (dir.path() / "a").string() + opts +
-                        " --up 0 -1 0 --slab-edge 0");
+                        " --up 0 -1 0 --slab-edge 0 --slab-band 0.1");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_GT(nlohmann::json::parse(r.out)["segments"].get<int>(), 1);
-  // A zero up vector and a slab edge out of range are one-line errors naming the parameter.
+  // A zero up vector and a slab edge or band out of range are one-line errors naming the
+  // parameter.
   for (const auto& [bad, name] :
        {std::pair<std::string, std::string>{" --up 0 0 0", "SegmentationParams::up"},
         {" --slab-edge 0.5", "voxel_slab_edge"},
+        {" --slab-band 0.5", "voxel_slab_band"},
         {" --border-colour-weight -1", "voxel_border_colour_weight"},
         {" --border-keep 200", "voxel_border_keep"}}) {
     r = run_cli("segment " + in + " --out '" + (dir.path() / "b").string() + opts + bad);

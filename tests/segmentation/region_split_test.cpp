@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <initializer_list>
 #include <limits>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -597,6 +598,135 @@ TEST(VoxelSlabEdge, BadParameters) {
     prm.up = up;
     EXPECT_THROW(segment_scene(slab(), prm), InvalidArgument);
   }
+}
+
+// Stepped bands (SegmentationParams::voxel_slab_band, session 13): a sofa-like front under a
+// seat. The seat (z = 0.45, y from the front to 0.6, x in [top_x0, top_x1]) and a front 40 cm
+// tall unless given (x in [0, 1.2], z in [0.05, 0.45]) whose top `band` metres stand `proud` in
+// front of the rest (y = -proud) under the seat only, like seat cushions over a frame; beside the
+// seat the front goes on flush up to 0.45 (the arms' fronts). Points every 5 mm, +-1 mm of noise,
+// seen from (0.6, -1.6, 1.3).
+
+Scene sofa_front(float proud, float band, float top_x0 = 0.3f, float top_x1 = 0.9f,
+                 int front_rows = 80) {
+  Scene s;
+  s.sensor_origin = Eigen::Vector3d(0.6, -1.6, 1.3);
+  std::uint64_t k = 0;
+  const float y0 = std::min(0.0f, -proud);
+  for (int i = 0; i < 240; ++i) {
+    const float x = 0.0025f + 0.005f * static_cast<float>(i);
+    const bool under = x > top_x0 && x < top_x1;
+    if (under)
+      for (float y = y0 + 0.0025f; y < 0.6f; y += 0.005f, ++k)
+        s.xyz.emplace_back(x, y, 0.45f + noise(k, 0.001f));
+    for (int j = 0; j < front_rows; ++j, ++k) {
+      const float z = 0.4475f - 0.005f * static_cast<float>(j);
+      const float y = under && z > 0.45f - band ? -proud : 0.0f;
+      s.xyz.emplace_back(x, y + noise(k, 0.001f), z);
+    }
+  }
+  s.rgb.assign(s.size(), Rgb{90, 80, 70});
+  return s;
+}
+
+bool seat_middle(const Eigen::Vector3f& x) {
+  return x.z() > 0.445f && x.y() > 0.2f && x.x() > 0.4f && x.x() < 0.8f;
+}
+bool frame_middle(const Eigen::Vector3f& x) {
+  return x.y() > -0.004f && x.y() < 0.004f && x.z() > 0.1f && x.z() < 0.3f && x.x() > 0.4f &&
+         x.x() < 0.8f;
+}
+
+/// The share of the front's points (y < 0.004) with x in [x0, x1) and z in [z0, z1) in segment id.
+double front_box_share(const Scene& s, const Segmentation& seg, std::int32_t id, float x0, float x1,
+                       float z0, float z1) {
+  int in = 0, total = 0;
+  for (std::size_t p = 0; p < s.size(); ++p) {
+    const Eigen::Vector3f& x = s.xyz[p];
+    if (x.y() < 0.004f && x.z() < 0.4485f && x.x() >= x0 && x.x() < x1 && x.z() >= z0 &&
+        x.z() < z1) {
+      ++total;
+      in += seg.segment[p] == id ? 1 : 0;
+    }
+  }
+  return total > 0 ? static_cast<double>(in) / total : 0.0;
+}
+
+TEST(VoxelSlabBand, ProudBandUnderASeatJoinsItDownToItsStep) {
+  const Scene s = sofa_front(0.01f, 0.09f);
+  SegmentationParams prm = SegmentationParams::fused_scene();
+  EXPECT_EQ(prm.voxel_slab_band, 0.15);  // on by default (session 13)
+  const Segmentation on = segment_deterministically(s, prm);
+  check_coverage(s, on);
+  const std::int32_t seat = majority_segment(s, on, seat_middle);
+  const std::int32_t front = majority_segment(s, on, frame_middle);
+  ASSERT_NE(seat, front);
+  // The band (9 cm, under the seat) joins the seat, down to its step at z = 0.36.
+  EXPECT_GT(front_box_share(s, on, seat, 0.35f, 0.85f, 0.37f, 0.45f), 0.9);
+  // The frame below the step stays whole, and so does the flush front beside the seat.
+  EXPECT_GT(front_box_share(s, on, front, 0.35f, 0.85f, 0.06f, 0.35f), 0.98);
+  EXPECT_GT(front_box_share(s, on, front, 0.0f, 0.25f, 0.37f, 0.44f), 0.9);
+  EXPECT_GT(front_box_share(s, on, front, 0.95f, 1.2f, 0.37f, 0.44f), 0.9);
+  // Off, only the plain edge (voxel_slab_edge, 3 cm) joins the seat.
+  prm.voxel_slab_band = 0.0;
+  const Segmentation off = segment_scene(s, prm);
+  const std::int32_t front_off = majority_segment(s, off, frame_middle);
+  ASSERT_NE(majority_segment(s, off, seat_middle), front_off);
+  EXPECT_GT(front_box_share(s, off, front_off, 0.35f, 0.85f, 0.37f, 0.41f), 0.9);
+}
+
+TEST(VoxelSlabBand, AlsoWhenTheBandIsMoreThanAQuarterOfTheFront) {
+  // The seat over the whole width and a front 25 cm tall whose top 10 cm stand proud: the band
+  // is 40% of the front, which the plain edge's quarter rule would keep in the front, but the
+  // front goes on below the step, so it is no narrow face.
+  const Scene s = sofa_front(0.01f, 0.10f, -1.0f, 2.0f, 50);
+  const Segmentation seg = segment_scene(s, SegmentationParams::fused_scene());
+  check_coverage(s, seg);
+  const std::int32_t seat = majority_segment(s, seg, seat_middle);
+  const std::int32_t front = majority_segment(s, seg, [](const Eigen::Vector3f& x) {
+    return x.y() > -0.004f && x.y() < 0.004f && x.z() > 0.25f && x.z() < 0.32f;
+  });
+  ASSERT_NE(seat, front);
+  EXPECT_GT(front_box_share(s, seg, seat, 0.05f, 1.15f, 0.36f, 0.45f), 0.9);
+  EXPECT_GT(front_box_share(s, seg, front, 0.05f, 1.15f, 0.21f, 0.34f), 0.98);
+}
+
+TEST(VoxelSlabBand, NothingMoreUnderAFlushFront) {
+  // A flush front (no step): every point keeps the segment it has with the option off.
+  const Scene s = sofa_front(0.0f, 0.09f);
+  SegmentationParams prm = SegmentationParams::fused_scene();
+  const Segmentation on = segment_scene(s, prm);
+  prm.voxel_slab_band = 0.0;
+  const Segmentation off = segment_scene(s, prm);
+  check_coverage(s, on);
+  EXPECT_EQ(on.segment, off.segment);
+  EXPECT_NE(majority_segment(s, on, seat_middle), majority_segment(s, on, frame_middle));
+}
+
+TEST(VoxelSlabBand, NotBelowTheDepthLimitOrUnderTheMinimumStep) {
+  // A band deeper than voxel_slab_band (12 cm under a limit of 10 cm; at 15 cm it joins the seat)
+  // and one only 2 mm proud: neither is a stepped band, the plain edge alone moves, and the
+  // band's lower part (z in [0.36, 0.40)) stays with the front.
+  for (const auto& [proud, band, limit] :
+       {std::tuple{0.01f, 0.12f, 0.10}, std::tuple{0.002f, 0.09f, 0.15}}) {
+    const Scene s = sofa_front(proud, band);
+    SegmentationParams prm = SegmentationParams::fused_scene();
+    prm.voxel_slab_band = limit;
+    const Segmentation on = segment_scene(s, prm);
+    prm.voxel_slab_band = 0.0;
+    const Segmentation off = segment_scene(s, prm);
+    EXPECT_EQ(on.segment, off.segment) << proud << " " << band;
+    const std::int32_t front = majority_segment(s, on, frame_middle);
+    EXPECT_GT(front_box_share(s, on, front, 0.35f, 0.85f, 0.36f, 0.40f), 0.9) << proud;
+  }
+  const Scene deep = sofa_front(0.01f, 0.12f);
+  const Segmentation seg = segment_scene(deep, SegmentationParams::fused_scene());
+  const std::int32_t seat = majority_segment(deep, seg, seat_middle);
+  EXPECT_GT(front_box_share(deep, seg, seat, 0.35f, 0.85f, 0.34f, 0.45f), 0.9);
+}
+
+TEST(VoxelSlabBand, BadParameter) {
+  expect_rejected(slab(), &SegmentationParams::voxel_slab_band, {-0.01, 0.5});
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 // SCENELAB_SIM_SPLIT_TILT=<degrees> with voxel_split_tilt_deg (the tilt band; 0: off),
 // SCENELAB_SIM_LEFTOVER_GAP=<metres> with voxel_leftover_gap, SCENELAB_SIM_LEFTOVER_FLUSH=<points>
 // with voxel_leftover_flush_size, SCENELAB_SIM_SLAB_EDGE=<metres> with voxel_slab_edge (0: off),
+// SCENELAB_SIM_SLAB_BAND=<metres> with voxel_slab_band (0: off),
 // SCENELAB_SIM_BORDER_POINTS=0 without the border points, SCENELAB_SIM_BORDER_COLOUR=<weight> and
 // SCENELAB_SIM_BORDER_KEEP=<cost> with voxel_border_colour_weight and voxel_border_keep,
 // SCENELAB_SIM_MAX_SEGMENTS=<count> (0: no cap) and SCENELAB_SIM_MAX_SEGMENTS_RISK=<share> (inf: a
@@ -88,6 +89,7 @@ TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
   override_from_env("SCENELAB_SIM_SPLIT_CUT", params.voxel_split_cut_smoothness);  // weight, 0: off
   override_from_env("SCENELAB_SIM_SPLIT_TILT", params.voxel_split_tilt_deg);    // degrees, 0: off
   override_from_env("SCENELAB_SIM_SLAB_EDGE", params.voxel_slab_edge);          // metres, 0: off
+  override_from_env("SCENELAB_SIM_SLAB_BAND", params.voxel_slab_band);          // metres, 0: off
   override_from_env("SCENELAB_SIM_BORDER_POINTS", params.voxel_border_points);  // 0: off
   override_from_env("SCENELAB_SIM_BORDER_COLOUR", params.voxel_border_colour_weight);
   override_from_env("SCENELAB_SIM_BORDER_KEEP", params.voxel_border_keep);

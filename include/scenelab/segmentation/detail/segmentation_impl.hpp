@@ -124,6 +124,8 @@ inline void validate(const SegmentationParams& params) {
     fail("voxel_split_tilt_deg", "must be in [0, 45] degrees (0: off)");
   if (!(params.voxel_slab_edge >= 0.0 && params.voxel_slab_edge < 0.2))
     fail("voxel_slab_edge", "must be in [0, 0.2) metres (0: off)");
+  if (!(params.voxel_slab_band >= 0.0 && params.voxel_slab_band < 0.5))
+    fail("voxel_slab_band", "must be in [0, 0.5) metres (0: off)");
   if (!(params.voxel_border_colour_weight >= 0.0 && params.voxel_border_colour_weight <= 100.0))
     fail("voxel_border_colour_weight", "must be in [0, 100] (0: planes only)");
   if (!(params.voxel_border_keep >= 0.0 && params.voxel_border_keep <= 100.0))
