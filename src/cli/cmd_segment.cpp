@@ -152,7 +152,8 @@ const Registration kSegment{
                       "(voxels method; 0: off)");
       cmd->add_option("--slab-band", o->voxel_slab_band,
                       "metres: a top's front standing proud of the face below it, down to this "
-                      "below the top, joins it down to its step (voxels method; 0: off)");
+                      "below the top, joins it down to its step (voxels method; 0: off; no "
+                      "effect with --slab-edge 0)");
       cmd->add_flag("--no-border-points", o->no_border_points,
                     "every point takes its voxel's segment (voxels method; default: the points "
                     "of voxels at a segment border go to the segment whose local plane and "

@@ -1740,10 +1740,11 @@ constexpr int kBandMinSide = 8;         // voxels above and below the step
 
 /// The step of a band deeper than `w` (by at least a voxel) and at most `band` below the crease
 /// in `profile`, (height below the top's plane, offset along the face's normal) per voxel: the
-/// height (from -w down to -band, in half-voxel steps, with kBandBelow of the face below it)
-/// whose model offset = level + slope * height + step * [height above it] fits best (least
-/// squares); taken when the step is kBandMinStep to kBandMaxStep proud and its t statistic at
-/// least kBandMinT. The slope takes a face's tilt (a plane fit over both levels tilts).
+/// height (from -w down to -band, in half-voxel steps, with kBandBelow of the face below it and
+/// kBandMinSide voxels on each side) whose model offset = level + slope * height + step *
+/// [height above it] fits best (least squares); taken when the step is kBandMinStep to
+/// kBandMaxStep proud and its t statistic at least kBandMinT. The slope takes a face's tilt (a
+/// plane fit over both levels tilts towards the step).
 std::optional<StepBand> find_step_band(const std::vector<Eigen::Vector2d>& profile, double w,
                                        double band, double vs) {
   if (profile.empty()) return std::nullopt;
@@ -1801,10 +1802,11 @@ std::optional<StepBand> find_step_band(const std::vector<Eigen::Vector2d>& profi
 /// those that a second top claimed less closely). Then they are applied; returns the voxels moved.
 /// Stepped bands (voxel_slab_band): before the band of depth w is claimed, R's voxels in the
 /// columns of the border (within a voxel of a border voxel along the crease) down to
-/// voxel_slab_band + kBandBelow below T's plane give a profile of offset against height; when
-/// find_step_band finds a step in it, R's voxels above the step (within a voxel of it: those whose
-/// offset lies nearer the upper level) in those columns are claimed instead, and such claims are
-/// exempt from the kMaxOfSide rule (R goes on below the step: it is no narrow face).
+/// voxel_slab_band + kBandBelow + a voxel below T's plane give a profile of offset against height;
+/// when find_step_band finds a step in it, R's voxels above the step (within a voxel of it: those
+/// whose offset lies nearer the upper level) in those columns are claimed instead, reached from the
+/// border through such voxels within ceil(depth / voxel_size + 1.5) + 1 layers, and such claims
+/// are exempt from the kMaxOfSide rule (R goes on below the step: it is no narrow face).
 std::vector<std::uint32_t> move_slab_edges(const Voxels& vx, const SegmentationParams& params,
                                            const Eigen::Vector3f& origin,
                                            std::vector<std::int32_t>& label, int num_ranks) {
@@ -1932,28 +1934,27 @@ std::vector<std::uint32_t> move_slab_edges(const Voxels& vx, const SegmentationP
              column[static_cast<std::size_t>(k)] != 0;
     };
     std::optional<StepBand> step;
+    // (along_norm is at least sin 35 degrees after the tests above: only a guard.)
     if (band > w && along_norm > 0.5) {
-      std::int64_t lo = std::numeric_limits<std::int64_t>::max();
-      std::int64_t hi = std::numeric_limits<std::int64_t>::min();
-      for (std::uint32_t c : seeds_r) {
-        lo = std::min(lo, column_of(c));
-        hi = std::max(hi, column_of(c));
+      std::vector<std::int64_t> seed_columns;
+      for (std::uint32_t c : seeds_r) seed_columns.push_back(column_of(c));
+      const auto [lo, hi] = std::minmax_element(seed_columns.begin(), seed_columns.end());
+      column0 = *lo - 1;
+      column.assign(static_cast<std::size_t>(*hi - *lo + 3), 0);
+      for (const std::int64_t k : seed_columns) {
+        const auto i = static_cast<std::size_t>(k - column0);
+        column[i - 1] = column[i] = column[i + 1] = 1;
       }
-      column0 = lo - 1;
-      column.assign(static_cast<std::size_t>(hi - lo + 3), 0);
-      for (std::uint32_t c : seeds_r) {
-        const auto k = static_cast<std::size_t>(column_of(c) - column0);
-        column[k - 1] = column[k] = column[k + 1] = 1;
-      }
-      const double reach = band + kBandBelow;
+      // Deep enough for the deepest step (band) to have kBandBelow of the face below it.
+      const double profile_depth = band + kBandBelow + vs;
       auto in_profile = [&](std::uint32_t c) {
         const double h = height(c);
-        return h > -reach && h < above && in_columns(c);
+        return h > -profile_depth && h < above && in_columns(c);
       };
       std::vector<std::uint32_t> start;
       for (std::uint32_t c : seeds_r)
         if (in_profile(c)) start.push_back(c);
-      const int profile_hops = static_cast<int>(std::ceil(reach / vs)) + 3;
+      const int profile_hops = static_cast<int>(std::ceil(profile_depth / vs - 1e-9)) + 3;
       std::vector<Eigen::Vector2d> profile;  // (height, offset), the crease's voxels left out
       for (std::uint32_t c : search(start, r, profile_hops, in_profile))
         if (height(c) <= -vs) profile.emplace_back(height(c), offset(c));

@@ -240,6 +240,28 @@ TEST(CliSegment, ColourRatio) {
   expect_one_line_error(r, "voxel_colour_ratio", dir.path() / "b");
 }
 
+TEST(CliSegment, SlabBand) {
+  // The unit tests' sofa front (testing::sofa_front) as a plain PCD: the stepped band changes its
+  // labels, and the CLI's labels are segment_scene's with --slab-band's value.
+  test::TempDir dir;
+  write_pcd(testing::sofa_front(0.01f, 0.09f), dir.path() / "sofa.pcd");
+  const std::string in = "'" + (dir.path() / "sofa.pcd").string() + "'";
+  const Scene sofa = read_point_cloud(dir.path() / "sofa.pcd");  // as the CLI reads it
+  SegmentationParams prm = SegmentationParams::fused_scene();
+  auto labels = [&](double band) {
+    prm.voxel_slab_band = band;
+    return segment_scene(sofa, prm).segment;
+  };
+  ASSERT_NE(labels(0.0), labels(0.15));
+  for (const char* band : {"0", "0.15"}) {
+    const fs::path out = dir.path() / (std::string("b") + band);
+    const CliResult r = run_cli("segment " + in + " --out '" + out.string() +
+                                "' --method voxels --slab-band " + band);
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_EQ(read_scene_bundle(out).segment, labels(std::stod(band))) << band;
+  }
+}
+
 TEST(CliSegment, AllNaNCloudIsATypedError) {
   test::TempDir dir;
   Scene s;

@@ -18,18 +18,12 @@
 
 #include "check_coverage.hpp"
 #include "scenelab/segmentation/segmentation.hpp"
+#include "synthetic_scene.hpp"
 
 namespace scenelab {
 namespace {
 
-/// Deterministic noise in [-a, a] (splitmix64 of the index).
-float noise(std::uint64_t i, float a) {
-  std::uint64_t z = i + 0x9E3779B97F4A7C15ull;
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  z ^= z >> 31;
-  return a * (2.0f * static_cast<float>(z >> 11) / static_cast<float>(1ull << 53) - 1.0f);
-}
+using testing::index_noise;
 
 /// A 1.2 m x 0.6 m grey surface (points every 5 mm) seen from `above` metres above its centre,
 /// of height z(x) and with noise of +-noise_mm along z.
@@ -42,7 +36,7 @@ Scene surface(Height z, float noise_mm, double above = 2.0) {
     for (int j = 0; j < 120; ++j, ++k) {
       const float x = 0.0025f + 0.005f * static_cast<float>(i);
       const float y = 0.0025f + 0.005f * static_cast<float>(j);
-      s.xyz.emplace_back(x, y, z(x) + noise(k, 0.001f * noise_mm));
+      s.xyz.emplace_back(x, y, z(x) + index_noise(k, 0.001f * noise_mm));
       s.rgb.push_back(Rgb{128, 128, 128});
     }
   return s;
@@ -272,10 +266,11 @@ Scene slab(int top_rows = 120, float front_x0 = 0.0f, float front_x1 = 1.2f, int
   for (int i = 0; i < 240; ++i) {
     const float x = 0.0025f + 0.005f * static_cast<float>(i);
     for (int j = 0; j < top_rows; ++j, ++k)
-      s.xyz.emplace_back(x, 0.0025f + 0.005f * static_cast<float>(j), 0.75f + noise(k, 0.001f));
+      s.xyz.emplace_back(x, 0.0025f + 0.005f * static_cast<float>(j),
+                         0.75f + index_noise(k, 0.001f));
     if (x < front_x0 || x > front_x1) continue;
     for (int j = 0; j < front_rows; ++j, ++k)
-      s.xyz.emplace_back(x, noise(k, 0.001f), 0.7475f - 0.005f * static_cast<float>(j));
+      s.xyz.emplace_back(x, index_noise(k, 0.001f), 0.7475f - 0.005f * static_cast<float>(j));
   }
   s.rgb.assign(s.size(), Rgb{140, 110, 80});
   return s;
@@ -520,9 +515,10 @@ TEST(VoxelSlabEdge, NotUnderATopInFrontOfIt) {
   for (int j = 0; j < 240; ++j) {
     const float y = 0.0025f + 0.005f * static_cast<float>(j);
     for (int i = 0; i < 180; ++i, ++k)
-      s.xyz.emplace_back(noise(k, 0.001f), y, 0.3025f + 0.005f * static_cast<float>(i));
+      s.xyz.emplace_back(index_noise(k, 0.001f), y, 0.3025f + 0.005f * static_cast<float>(i));
     for (int i = 0; i < 118; ++i, ++k)
-      s.xyz.emplace_back(0.0125f + 0.005f * static_cast<float>(i), y, 0.75f + noise(k, 0.001f));
+      s.xyz.emplace_back(0.0125f + 0.005f * static_cast<float>(i), y,
+                         0.75f + index_noise(k, 0.001f));
   }
   s.rgb.assign(s.size(), Rgb{150, 150, 150});
   SegmentationParams prm = SegmentationParams::fused_scene();
@@ -561,12 +557,12 @@ TEST(VoxelSlabEdge, NotForATopWithFewerThanAThirdOfItsClaimsPoints) {
       for (int j = 0; j < ny; ++j, ++k) {
         s.xyz.emplace_back(0.5f * top_step + top_step * static_cast<float>(i),
                            0.5f * top_step + top_step * static_cast<float>(j),
-                           0.75f + noise(k, 0.001f));
+                           0.75f + index_noise(k, 0.001f));
         s.rgb.push_back(Rgb{60, 60, 160});
       }
     for (int i = 0; i < 480; ++i)
       for (int j = 0; j < 160; ++j, ++k) {
-        s.xyz.emplace_back(0.00125f + 0.0025f * static_cast<float>(i), noise(k, 0.001f),
+        s.xyz.emplace_back(0.00125f + 0.0025f * static_cast<float>(i), index_noise(k, 0.001f),
                            0.74875f - 0.0025f * static_cast<float>(j));
         s.rgb.push_back(Rgb{140, 110, 80});
       }
@@ -600,34 +596,9 @@ TEST(VoxelSlabEdge, BadParameters) {
   }
 }
 
-// Stepped bands (SegmentationParams::voxel_slab_band, session 13): a sofa-like front under a
-// seat. The seat (z = 0.45, y from the front to 0.6, x in [top_x0, top_x1]) and a front 40 cm
-// tall unless given (x in [0, 1.2], z in [0.05, 0.45]) whose top `band` metres stand `proud` in
-// front of the rest (y = -proud) under the seat only, like seat cushions over a frame; beside the
-// seat the front goes on flush up to 0.45 (the arms' fronts). Points every 5 mm, +-1 mm of noise,
-// seen from (0.6, -1.6, 1.3).
-
-Scene sofa_front(float proud, float band, float top_x0 = 0.3f, float top_x1 = 0.9f,
-                 int front_rows = 80) {
-  Scene s;
-  s.sensor_origin = Eigen::Vector3d(0.6, -1.6, 1.3);
-  std::uint64_t k = 0;
-  const float y0 = std::min(0.0f, -proud);
-  for (int i = 0; i < 240; ++i) {
-    const float x = 0.0025f + 0.005f * static_cast<float>(i);
-    const bool under = x > top_x0 && x < top_x1;
-    if (under)
-      for (float y = y0 + 0.0025f; y < 0.6f; y += 0.005f, ++k)
-        s.xyz.emplace_back(x, y, 0.45f + noise(k, 0.001f));
-    for (int j = 0; j < front_rows; ++j, ++k) {
-      const float z = 0.4475f - 0.005f * static_cast<float>(j);
-      const float y = under && z > 0.45f - band ? -proud : 0.0f;
-      s.xyz.emplace_back(x, y + noise(k, 0.001f), z);
-    }
-  }
-  s.rgb.assign(s.size(), Rgb{90, 80, 70});
-  return s;
-}
+// Stepped bands (SegmentationParams::voxel_slab_band, session 13), on testing::sofa_front: a
+// sofa-like front under a seat whose top band stands proud under the seat only.
+using testing::sofa_front;
 
 bool seat_middle(const Eigen::Vector3f& x) {
   return x.z() > 0.445f && x.y() > 0.2f && x.x() > 0.4f && x.x() < 0.8f;
@@ -703,22 +674,22 @@ TEST(VoxelSlabBand, NothingMoreUnderAFlushFront) {
   EXPECT_NE(majority_segment(s, on, seat_middle), majority_segment(s, on, frame_middle));
 }
 
-TEST(VoxelSlabBand, NotBelowTheDepthLimitOrUnderTheMinimumStep) {
-  // A band deeper than voxel_slab_band (12 cm under a limit of 10 cm; at 15 cm it joins the seat)
-  // and one only 2 mm proud: neither is a stepped band, the plain edge alone moves, and the
-  // band's lower part (z in [0.36, 0.40)) stays with the front.
-  for (const auto& [proud, band, limit] :
-       {std::tuple{0.01f, 0.12f, 0.10}, std::tuple{0.002f, 0.09f, 0.15}}) {
+TEST(VoxelSlabBand, NotUnderTheMinimumStepOrAboveTheDepthRule) {
+  // A band only 2 mm proud, and a band 1 cm proud but only 4 cm tall (less than a voxel deeper
+  // than the plain 3 cm edge): neither is a stepped band, every point keeps its segment of the
+  // option off, and the band's lower part stays with the front.
+  for (const auto& [proud, band] : {std::pair{0.002f, 0.09f}, std::pair{0.01f, 0.04f}}) {
     const Scene s = sofa_front(proud, band);
     SegmentationParams prm = SegmentationParams::fused_scene();
-    prm.voxel_slab_band = limit;
     const Segmentation on = segment_scene(s, prm);
     prm.voxel_slab_band = 0.0;
     const Segmentation off = segment_scene(s, prm);
     EXPECT_EQ(on.segment, off.segment) << proud << " " << band;
     const std::int32_t front = majority_segment(s, on, frame_middle);
-    EXPECT_GT(front_box_share(s, on, front, 0.35f, 0.85f, 0.36f, 0.40f), 0.9) << proud;
+    EXPECT_GT(front_box_share(s, on, front, 0.35f, 0.85f, 0.45f - band, 0.45f - 0.035f), 0.9)
+        << proud << " " << band;
   }
+  // A band 12 cm tall joins the seat down to its step at the default depth (0.15 m).
   const Scene deep = sofa_front(0.01f, 0.12f);
   const Segmentation seg = segment_scene(deep, SegmentationParams::fused_scene());
   const std::int32_t seat = majority_segment(deep, seg, seat_middle);

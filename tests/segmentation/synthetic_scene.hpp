@@ -188,4 +188,41 @@ inline Scene two_tone_floor(const Eigen::Vector3f& near, const Eigen::Vector3f& 
   return s;
 }
 
+/// Deterministic noise in [-a, a] (splitmix64 of the index).
+inline float index_noise(std::uint64_t i, float a) {
+  std::uint64_t z = i + 0x9E3779B97F4A7C15ull;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  z ^= z >> 31;
+  return a * (2.0f * static_cast<float>(z >> 11) / static_cast<float>(1ull << 53) - 1.0f);
+}
+
+/// A sofa-like front under a seat (SegmentationParams::voxel_slab_band, session 13). The seat (z =
+/// 0.45, y from the front to 0.6, x in [top_x0, top_x1]) and a front 40 cm tall unless given (x in
+/// [0, 1.2], z in [0.05, 0.45]) whose top `band` metres stand `proud` in front of the rest (y =
+/// -proud) under the seat only, like seat cushions over a frame; beside the seat the front goes on
+/// flush up to 0.45 (the arms' fronts). Points every 5 mm, +-1 mm of noise, seen from (0.6,
+/// -1.6, 1.3).
+inline Scene sofa_front(float proud, float band, float top_x0 = 0.3f, float top_x1 = 0.9f,
+                        int front_rows = 80) {
+  Scene s;
+  s.sensor_origin = Eigen::Vector3d(0.6, -1.6, 1.3);
+  std::uint64_t k = 0;
+  const float y0 = std::min(0.0f, -proud);
+  for (int i = 0; i < 240; ++i) {
+    const float x = 0.0025f + 0.005f * static_cast<float>(i);
+    const bool under = x > top_x0 && x < top_x1;
+    if (under)
+      for (float y = y0 + 0.0025f; y < 0.6f; y += 0.005f, ++k)
+        s.xyz.emplace_back(x, y, 0.45f + index_noise(k, 0.001f));
+    for (int j = 0; j < front_rows; ++j, ++k) {
+      const float z = 0.4475f - 0.005f * static_cast<float>(j);
+      const float y = under && z > 0.45f - band ? -proud : 0.0f;
+      s.xyz.emplace_back(x, y + index_noise(k, 0.001f), z);
+    }
+  }
+  s.rgb.assign(s.size(), Rgb{90, 80, 70});
+  return s;
+}
+
 }  // namespace scenelab::testing

@@ -286,17 +286,22 @@ struct SegmentationParams {
   /// on the tuning scenes (0.03 m; 0.045 was worse) and confirmed on the held-out ones, where no
   /// scene lost more than 0.0005 (docs/segmentation.md, step 6). In [0, 0.2).
   double voxel_slab_edge = 0.03;
-  /// Session 13, metres (0 turns it off; no effect when voxel_slab_edge is 0): stepped bands, part
-  /// of the slab edges. A top's front can be taller than voxel_slab_edge and stand proud of the
-  /// face below it: a sofa's seat cushion fronts (7-12 cm tall in sim/, 1 cm proud of the frame),
-  /// a desk top's edge over its drawers. For each crease the slab edges look at, the offsets of
-  /// R's voxels (along R's normal, in the columns of the border: within a voxel of a border voxel
-  /// along the crease) are fitted, against the height below T's plane, as a tilted line plus a
-  /// step at one height between voxel_slab_edge and this depth (half-voxel steps, 6 cm of R seen
-  /// below it). When the best step lies at least a voxel deeper than voxel_slab_edge, stands 4 mm
-  /// to 2 cm proud and has a t statistic of at least 5, R's voxels above it (within a voxel of it:
-  /// those whose offset is nearer the upper level) join T instead of the plain band, and R keeps
-  /// no band for being a narrow face (it goes on below the step). In [0, 0.5).
+  /// Session 13, metres (0 turns it off; no effect when voxel_slab_edge is 0, or below
+  /// voxel_slab_edge + voxel_size): stepped bands, part of the slab edges. A top's front can be
+  /// taller than voxel_slab_edge and stand proud of the face below it: a sofa's seat cushion
+  /// fronts (7-12 cm tall in sim/, 1 cm proud of the frame), a desk top's edge over its drawers.
+  /// For each crease the slab edges look at, R's voxels in the columns of the border (within a
+  /// voxel, along the crease, of a border voxel) give a profile: offset along R's normal against
+  /// height below T's plane (the voxels within a voxel of T's plane, mixed at the crease, left
+  /// out). It is fitted as a tilted line plus a step at one height, from voxel_slab_edge down to
+  /// this depth in half-voxel steps, with 6 cm of the profile below it and 8 voxels on each side;
+  /// the best fit is taken when its step lies at least a voxel deeper than voxel_slab_edge, stands
+  /// 4 mm to 2 cm proud and has a t statistic of at least 5. Then R's voxels in those columns
+  /// above the step (within a voxel of it: those whose offset is nearer the upper level) join T
+  /// instead of the plain band, and R keeps no band for being a narrow face (it goes on below the
+  /// step); T's three-times cap still applies. 0.15 m: the tuning scenes' sofa cushions are at
+  /// most 12 cm, and 0.20 m was worse there (docs/segmentation.md, step 6; docs/results.md,
+  /// "Session 13"). In [0, 0.5).
   double voxel_slab_band = 0.15;
   /// Session 9: border points, after the leftover merge and before the slab edges. Segments are
   /// made of whole voxels, so a voxel that straddles a crease or a colour edge gives all its
