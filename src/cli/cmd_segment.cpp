@@ -41,6 +41,7 @@ struct SegmentOptions {
   int voxel_max_segments = SegmentationParams{}.voxel_max_segments;
   double voxel_max_segments_risk = SegmentationParams{}.voxel_max_segments_risk;
   double voxel_colour_ratio = SegmentationParams{}.voxel_colour_ratio;
+  double voxel_colour_split = SegmentationParams{}.voxel_colour_split;
   std::vector<double> up{SegmentationParams{}.up.x(), SegmentationParams{}.up.y(),
                          SegmentationParams{}.up.z()};
 };
@@ -83,6 +84,7 @@ void run(const SegmentOptions& o) {
   params.voxel_max_segments_risk = o.voxel_max_segments_risk;
   params.voxel_colour_ratio = o.voxel_colour_ratio;
   params.voxel_merge_colour_ratio = o.voxel_colour_ratio;
+  params.voxel_colour_split = o.voxel_colour_split;
   params.up = Eigen::Vector3d(o.up[0], o.up[1], o.up[2]);
   SegmentGraphParams graph_params;
   graph_params.context_range =
@@ -175,6 +177,10 @@ const Registration kSegment{
           "brightness ratio limit of the growth's and the merges' colour tests: "
           "(max + 10) / (min + 10) of the two colours' brightnesses (mean of R, G, B; voxels "
           "method; default 1.5; 0: off)");
+      cmd->add_option("--colour-split", o->voxel_colour_split,
+                      "RGB distance: a segment whose voxels' colours form two groups at least "
+                      "this far apart, meeting at a sharp colour edge, is cut in two (voxels "
+                      "method; default 16; 0: off)");
       cmd->add_option("--up", o->up,
                       "X Y Z: the world's up direction, used by the slab edges only (voxels "
                       "method; default 0 0 1; an upright camera's optical frame: 0 -1 0)")

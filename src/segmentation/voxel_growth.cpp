@@ -1350,6 +1350,197 @@ std::vector<std::uint32_t> merge_leftovers(const Voxels& vx, const std::vector<s
   return parent;
 }
 
+/// Session 14, the colour split (SegmentationParams::voxel_colour_split): a segment made of two
+/// things of two colours that no geometry separates (a rail flush under a leg panel, a chair's
+/// frame around its back, a grey board on a cream wall) is cut in two. Each segment of at least
+/// 2 kColourMinSideVoxels voxels: two-means of its voxels' mean colours (RGB, weighted by
+/// points), started from the sign along the principal axis of their scatter. The cut is made when
+/// the two sides' mean colours are at least voxel_colour_split apart and at least
+/// kColourMinSeparation times the within-side RMS scatter (two colours, not one colour's
+/// texture or shading), the colour jumps across the border (the mean difference of adjacent
+/// voxels of the two sides along the axis between the means) at least kColourMinJump of the
+/// means' distance (an edge, not a gradient of light), each side has kColourMinSideVoxels voxels
+/// and voxel_min_segment_size points in its largest piece, and at most kColourMaxFragmentShare
+/// of the segment's voxels lie in the sides' other pieces (which go to the other side). The sides
+/// are tested again (2 levels) and are kept apart from each other in the segment cap.
+void split_colours(const Voxels& vx, const SegmentationParams& params,
+                   std::vector<std::int32_t>& label, int& num_ranks, RankPairs& apart) {
+  const double min_distance = params.voxel_colour_split;
+  if (!(min_distance > 0.0) || vx.colour.empty()) return;
+  constexpr double kColourMinSeparation = 3.0;
+  constexpr double kColourMinJump = 0.4;
+  constexpr double kColourMaxFragmentShare = 0.05;
+  constexpr std::size_t kColourMinSideVoxels = 30;
+  constexpr int kRounds = 10, kMaxDepth = 2;
+  const std::size_t nv = vx.size();
+  const auto nr = static_cast<std::size_t>(num_ranks);
+  struct Work {
+    std::vector<std::uint32_t> voxels;
+    std::int32_t rank = 0;
+    int depth = 0;
+  };
+  std::vector<Work> work(nr);
+  for (std::size_t c = 0; c < nv; ++c)
+    if (label[c] != kNone)
+      work[static_cast<std::size_t>(label[c])].voxels.push_back(static_cast<std::uint32_t>(c));
+  for (std::size_t r = 0; r < nr; ++r) work[r].rank = static_cast<std::int32_t>(r);
+  std::vector<std::int32_t> local(nv, -1);
+  std::vector<std::uint8_t> side;
+  std::vector<std::int32_t> comp;
+  std::vector<std::uint32_t> stack;
+  for (std::size_t w = 0; w < work.size(); ++w) {
+    if (work[w].voxels.size() < 2 * kColourMinSideVoxels) continue;
+    const std::vector<std::uint32_t> region = work[w].voxels;
+    const std::int32_t rank = work[w].rank;
+    const int depth = work[w].depth;
+    const std::size_t n = region.size();
+    for (std::size_t i = 0; i < n; ++i) local[region[i]] = static_cast<std::int32_t>(i);
+    // Weighted mean and scatter of the voxels' colours; the start: the sign along the principal
+    // axis.
+    double m = 0.0;
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (std::uint32_t v : region) {
+      m += vx.count[v];
+      mean += vx.count[v] * vx.colour[v].cast<double>();
+    }
+    mean /= m;
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    for (std::uint32_t v : region) {
+      const Eigen::Vector3d d = vx.colour[v].cast<double>() - mean;
+      cov += vx.count[v] * d * d.transpose();
+    }
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(cov / m);
+    const Eigen::Vector3d axis = solver.eigenvectors().col(2);
+    side.assign(n, 0);
+    for (std::size_t i = 0; i < n; ++i)
+      side[i] = (vx.colour[region[i]].cast<double>() - mean).dot(axis) > 0.0 ? 1 : 0;
+    Eigen::Vector3d mu[2];
+    double mass[2];
+    for (int round = 0; round < kRounds; ++round) {
+      mu[0] = mu[1] = Eigen::Vector3d::Zero();
+      mass[0] = mass[1] = 0.0;
+      for (std::size_t i = 0; i < n; ++i) {
+        mu[side[i]] += vx.count[region[i]] * vx.colour[region[i]].cast<double>();
+        mass[side[i]] += vx.count[region[i]];
+      }
+      if (!(mass[0] > 0.0) || !(mass[1] > 0.0)) break;
+      mu[0] /= mass[0];
+      mu[1] /= mass[1];
+      bool changed = false;
+      for (std::size_t i = 0; i < n; ++i) {
+        const Eigen::Vector3d c = vx.colour[region[i]].cast<double>();
+        const std::uint8_t s = (c - mu[1]).squaredNorm() < (c - mu[0]).squaredNorm() ? 1 : 0;
+        changed |= s != side[i];
+        side[i] = s;
+      }
+      if (!changed) break;
+    }
+    bool split = mass[0] > 0.0 && mass[1] > 0.0;
+    double distance = split ? (mu[1] - mu[0]).norm() : 0.0;
+    if (split && distance >= min_distance) {
+      double scatter = 0.0;
+      for (std::size_t i = 0; i < n; ++i)
+        scatter +=
+            vx.count[region[i]] * (vx.colour[region[i]].cast<double>() - mu[side[i]]).squaredNorm();
+      scatter = std::sqrt(scatter / m);
+      split = distance >= kColourMinSeparation * scatter;
+    } else {
+      split = false;
+    }
+    if (split) {
+      // Pieces of each side (26-neighbourhood within the region); the largest of each stays,
+      // the others go to the other side.
+      comp.assign(n, -1);
+      std::vector<std::size_t> comp_size;
+      std::vector<std::uint8_t> comp_side;
+      for (std::size_t i = 0; i < n; ++i) {
+        if (comp[i] >= 0) continue;
+        const auto id = static_cast<std::int32_t>(comp_size.size());
+        comp_size.push_back(0);
+        comp_side.push_back(side[i]);
+        comp[i] = id;
+        stack.assign(1, static_cast<std::uint32_t>(i));
+        while (!stack.empty()) {
+          const std::uint32_t a = stack.back();
+          stack.pop_back();
+          ++comp_size.back();
+          const std::uint32_t v = region[a];
+          for (std::uint32_t k = vx.nb_begin[v]; k < vx.nb_begin[v + 1]; ++k) {
+            const std::int32_t j = local[vx.nb[k]];
+            if (j < 0 || comp[static_cast<std::size_t>(j)] >= 0 ||
+                side[static_cast<std::size_t>(j)] != side[i])
+              continue;
+            comp[static_cast<std::size_t>(j)] = id;
+            stack.push_back(static_cast<std::uint32_t>(j));
+          }
+        }
+      }
+      std::int32_t largest[2] = {-1, -1};
+      for (std::size_t c = 0; c < comp_size.size(); ++c) {
+        std::int32_t& l = largest[comp_side[c]];
+        if (l < 0 || comp_size[c] > comp_size[static_cast<std::size_t>(l)])
+          l = static_cast<std::int32_t>(c);
+      }
+      std::size_t fragments = 0;
+      for (std::size_t i = 0; i < n; ++i)
+        if (comp[i] != largest[side[i]]) {
+          ++fragments;
+          side[i] = 1 - side[i];
+        }
+      std::size_t count_voxels[2] = {0, 0};
+      double points[2] = {0.0, 0.0};
+      for (std::size_t i = 0; i < n; ++i) {
+        ++count_voxels[side[i]];
+        points[side[i]] += vx.count[region[i]];
+      }
+      split = static_cast<double>(fragments) <= kColourMaxFragmentShare * static_cast<double>(n) &&
+              count_voxels[0] >= kColourMinSideVoxels && count_voxels[1] >= kColourMinSideVoxels &&
+              points[0] >= params.voxel_min_segment_size &&
+              points[1] >= params.voxel_min_segment_size;
+    }
+    if (split) {
+      // An edge, not a gradient: the colour jumps across the border.
+      const Eigen::Vector3d u = (mu[1] - mu[0]) / distance;
+      double jump = 0.0;
+      std::size_t pairs = 0;
+      for (std::size_t i = 0; i < n; ++i) {
+        if (side[i] != 0) continue;
+        const std::uint32_t v = region[i];
+        for (std::uint32_t k = vx.nb_begin[v]; k < vx.nb_begin[v + 1]; ++k) {
+          const std::int32_t j = local[vx.nb[k]];
+          if (j < 0 || side[static_cast<std::size_t>(j)] != 1) continue;
+          jump += (vx.colour[vx.nb[k]] - vx.colour[v]).cast<double>().dot(u);
+          ++pairs;
+        }
+      }
+      split = pairs > 0 && jump / static_cast<double>(pairs) >= kColourMinJump * distance;
+    }
+    if (split) {
+      const auto other = static_cast<std::int32_t>(num_ranks++);
+      const auto r = static_cast<std::uint32_t>(rank);
+      const std::size_t earlier = apart.size();
+      for (std::size_t q = 0; q < earlier; ++q) {
+        if (apart[q].first != r && apart[q].second != r) continue;
+        apart.emplace_back(static_cast<std::uint32_t>(other),
+                           apart[q].first == r ? apart[q].second : apart[q].first);
+      }
+      apart.emplace_back(r, static_cast<std::uint32_t>(other));
+      Work sides[2];
+      sides[0].rank = rank;
+      sides[1].rank = other;
+      for (std::size_t i = 0; i < n; ++i) {
+        if (side[i] == 1) label[region[i]] = other;
+        sides[side[i]].voxels.push_back(region[i]);
+      }
+      for (Work& sd : sides) {
+        sd.depth = depth + 1;
+        if (sd.depth < kMaxDepth) work.push_back(std::move(sd));
+      }
+    }
+    for (std::uint32_t v : region) local[v] = -1;
+  }
+}
+
 /// The segment cap (SegmentationParams::voxel_max_segments): while more than `cap` segments hold
 /// voxels, the join of least risk is made. The risk of segment a joining segment b is the share
 /// of b's own points (before the cap's joins) that all of b's joined points would make, a's
@@ -2165,6 +2356,7 @@ VoxelGrowth grow_voxels(const Scene& scene, const std::vector<std::uint32_t>& va
   // adjacent (dropped voxels take part in no merge).
   apply(merge_segments(vx, label, num_ranks, params, tau, origin, apart));
   apply(merge_leftovers(vx, label, num_ranks, params, tau, apart));
+  split_colours(vx, params, label, num_ranks, apart);
   apply(cap_segments(vx, label, num_ranks, params, tau, apart));
   out.num_ranks = num_ranks;
   out.rank.assign(scene.size(), kNone);

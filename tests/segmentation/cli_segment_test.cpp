@@ -262,6 +262,34 @@ TEST(CliSegment, SlabBand) {
   }
 }
 
+TEST(CliSegment, ColourSplit) {
+  // Two greys 31 apart meeting at a sharp edge (testing::two_tone_floor) as a plain PCD: the
+  // colour split cuts the segment the merge pass joins, and the CLI's labels are segment_scene's
+  // with --colour-split's value.
+  test::TempDir dir;
+  write_pcd(testing::two_tone_floor({120, 120, 120}, {138, 138, 138}, 1.0f, 0.0f),
+            dir.path() / "floor.pcd");
+  const std::string in = "'" + (dir.path() / "floor.pcd").string() + "'";
+  const Scene floor = read_point_cloud(dir.path() / "floor.pcd");
+  SegmentationParams prm = SegmentationParams::fused_scene();
+  auto labels = [&](double split) {
+    prm.voxel_colour_split = split;
+    return segment_scene(floor, prm).segment;
+  };
+  ASSERT_NE(labels(0.0), labels(16.0));
+  for (const char* split : {"0", "16"}) {
+    const fs::path out = dir.path() / (std::string("c") + split);
+    const CliResult r = run_cli("segment " + in + " --out '" + out.string() +
+                                "' --method voxels --colour-split " + split);
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_EQ(read_scene_bundle(out).segment, labels(std::stod(split))) << split;
+  }
+  const fs::path bad = dir.path() / "bad";
+  expect_one_line_error(
+      run_cli("segment " + in + " --out '" + bad.string() + "' --method voxels --colour-split -1"),
+      "voxel_colour_split", bad);
+}
+
 TEST(CliSegment, AllNaNCloudIsATypedError) {
   test::TempDir dir;
   Scene s;

@@ -1,6 +1,7 @@
 // Tests of the split of grown regions (SegmentationParams::voxel_split_step, session 6; the cut,
 // s6-cut; the tilt band, voxel_split_tilt_deg, session 7) and of the slab edges
-// (voxel_slab_edge, session 8, at the end of the file): a floor
+// (voxel_slab_edge, session 8, and voxel_slab_band, session 13) and the colour split
+// (voxel_colour_split, session 14) at the end of the file: a floor
 // whose two halves are parallel planes 8 mm apart, joined by a gentle ramp that the growth
 // crosses, is one segment without the split and two with it (and the merge passes do not join
 // them again); a flat noisy floor and a gently curved surface stay one segment; the output is
@@ -698,6 +699,88 @@ TEST(VoxelSlabBand, NotUnderTheMinimumStepOrAboveTheDepthRule) {
 
 TEST(VoxelSlabBand, BadParameter) {
   expect_rejected(slab(), &SegmentationParams::voxel_slab_band, {-0.01, 0.5});
+}
+
+// ---- the colour split (SegmentationParams::voxel_colour_split, session 14) ---------------------
+
+const Eigen::Vector3f kGrey(120, 120, 120), kLightGrey(138, 138, 138);  // 31 apart
+
+/// Labels and count of testing::two_tone_floor with the colour split at `split` (0: off).
+Segmentation colour_split(const Scene& s, double split) {
+  SegmentationParams prm = SegmentationParams::fused_scene();
+  prm.voxel_colour_split = split;
+  Segmentation seg = segment_scene(s, prm);
+  check_coverage(s, seg);
+  return seg;
+}
+
+TEST(VoxelColourSplit, CutsTwoFlushColoursThatMeetAtASharpEdge) {
+  // Two greys 31 apart meeting at a sharp edge: the growth stops there (20 per step), but the
+  // merge pass joins the two (within 45, no chroma, brightness ratio 1.14): one segment. The
+  // colour split cuts it again along the edge.
+  const Scene s = testing::two_tone_floor(kGrey, kLightGrey, 1.0f, 0.0f);
+  ASSERT_EQ(colour_split(s, 0.0).num_segments, 1);
+  const Segmentation on = colour_split(s, SegmentationParams{}.voxel_colour_split);
+  ASSERT_EQ(on.num_segments, 2);
+  const std::int32_t near = on.segment[0], far = on.segment[s.size() - 1];
+  ASSERT_NE(near, far);
+  int wrong = 0;
+  for (std::size_t p = 0; p < s.size(); ++p)
+    wrong += on.segment[p] != (s.xyz[p].y() < 0.36f ? near : far);
+  EXPECT_LT(wrong, 240 * 3);  // within a voxel of the edge
+  // Not when the limit is above the two colours' distance.
+  EXPECT_EQ(colour_split(s, 40.0).num_segments, 1);
+}
+
+TEST(VoxelColourSplit, LeavesShadingAndBlurredEdgesWhole) {
+  // One grey whose shading rises by 30% across the floor: two-means finds two halves 31 apart
+  // whose scatter passes the separation test (a uniform spread: 3.5 times), but neighbouring
+  // voxels differ by under 1: no edge, no cut.
+  EXPECT_EQ(colour_split(testing::two_tone_floor(kGrey, kGrey, 1.3f), 16.0).num_segments, 1);
+  // The two greys blended over 9 cm (six voxels): the growth joins them through the blend and
+  // the jump across any border is about a sixth of the distance.
+  EXPECT_EQ(colour_split(testing::two_tone_floor(kGrey, kLightGrey), 16.0).num_segments, 1);
+}
+
+TEST(VoxelColourSplit, NoSideBelowTheMinimumSizeStays) {
+  // A patch of 20 x 20 points (400) of the light grey, flush in the grey floor: the growth leaves
+  // it as a small segment, which the floor absorbs. The colour split cuts it out again, unless
+  // voxel_min_segment_size is above its size: then the labels are those without the split (the
+  // split's own size rule; the last absorption of segments below that size would also undo it).
+  Scene s = testing::two_tone_floor(kGrey, kGrey);
+  std::size_t inside = 0;
+  for (std::size_t p = 0; p < s.size(); ++p) {
+    const Eigen::Vector3f& q = s.xyz[p];
+    if (q.x() > 0.6f && q.x() < 0.7f && q.y() > 0.6f && q.y() < 0.7f) {
+      s.rgb[p] = Rgb{138, 138, 138};
+      inside = p;
+    }
+  }
+  SegmentationParams prm = SegmentationParams::fused_scene();
+  auto run = [&](double split, int min_size) {
+    prm.voxel_colour_split = split;
+    prm.voxel_min_segment_size = min_size;
+    return segment_scene(s, prm);
+  };
+  ASSERT_EQ(run(0.0, 300).num_segments, 1);
+  const Segmentation cut = run(16.0, 300);
+  ASSERT_EQ(cut.num_segments, 2);
+  EXPECT_NE(cut.segment[inside], cut.segment[0]);
+  EXPECT_EQ(run(16.0, 500).segment, run(0.0, 500).segment);
+}
+
+TEST(VoxelColourSplit, TheSegmentCapDoesNotJoinTheSidesAgain) {
+  const Scene s = testing::two_tone_floor(kGrey, kLightGrey, 1.0f, 0.0f);
+  SegmentationParams prm = SegmentationParams::fused_scene();
+  prm.voxel_max_segments = 1;
+  prm.voxel_max_segments_risk = std::numeric_limits<double>::infinity();  // a hard cap
+  EXPECT_EQ(segment_scene(s, prm).num_segments, 2);
+}
+
+TEST(VoxelColourSplit, BadParameter) {
+  expect_rejected(testing::two_tone_floor(kGrey, kLightGrey, 1.0f, 0.0f),
+                  &SegmentationParams::voxel_colour_split,
+                  {-1.0, std::numeric_limits<double>::infinity()});
 }
 
 }  // namespace

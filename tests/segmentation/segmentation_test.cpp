@@ -559,6 +559,7 @@ TEST(VoxelSegmentation, SurfaceRuleJoinsALeftoverThatContinuesTheSurface) {
       s.rgb.push_back(Rgb{g, g, g});
     }
   SegmentationParams prm = SegmentationParams::fused_scene();
+  prm.voxel_colour_split = 0.0;  // it would cut the joined patch off again (its edge is sharp)
   const Segmentation off = segment_scene(s, prm);  // the default: off
   check_coverage(s, off);
   ASSERT_NE(off.segment[patch], off.segment[0]);
@@ -593,6 +594,7 @@ TEST(VoxelSegmentation, RegionStepTestKeepsASteppedBorderApart) {
     }
   SegmentationParams prm = SegmentationParams::fused_scene();
   prm.voxel_merge_region_step = 0.0;  // off: the merge pass joins the halves
+  prm.voxel_colour_split = 0.0;       // which the colour split would cut again (a sharp edge)
   const Segmentation off = segment_scene(s, prm);
   check_coverage(s, off);
   EXPECT_EQ(off.segment[low], off.segment[high]);
@@ -1002,6 +1004,7 @@ TEST(VoxelSegmentation, LeftoverFlushSizeJoinsFlushFragmentsWhateverTheirColours
   const Scene flush = patches(0.0f);
   const std::size_t left = 0, right = flush.size() - 1;
   SegmentationParams prm = SegmentationParams::fused_scene();
+  prm.voxel_colour_split = 0.0;  // it would cut the joined patches again (two colours)
   const Segmentation off = segment_scene(flush, prm);  // the default: off
   check_coverage(flush, off);
   ASSERT_NE(off.segment[left], off.segment[right]);

@@ -167,19 +167,21 @@ inline Scene fused_room(int n, int w, int h, double noise = 0.0) {
 }
 
 /// A 1.2 m x 1.2 m floor (z = 0, points every 5 mm) seen from 1.3 m above, of colour `near`
-/// where y < 0.36 and `far` where y >= 0.45, blended linearly in between (a colour edge blurred
-/// over six 1.5 cm voxels, so that the step between a voxel and the voxel it is reached from, and
-/// the two before that, passes the growth's distance test of 20). The whole floor's colour is
-/// also scaled by 1 + (shade - 1) x / 1.2 (smooth shading of one surface).
+/// where y < 0.36 and `far` where y >= 0.36 + blend, blended linearly in between (by default 9 cm:
+/// a colour edge blurred over six 1.5 cm voxels, so that the step between a voxel and the voxel it
+/// is reached from, and the two before that, passes the growth's distance test of 20; 0: a sharp
+/// edge). The whole floor's colour is also scaled by 1 + (shade - 1) x / 1.2 (smooth shading of
+/// one surface).
 inline Scene two_tone_floor(const Eigen::Vector3f& near, const Eigen::Vector3f& far,
-                            float shade = 1.0f) {
+                            float shade = 1.0f, float blend = 0.09f) {
   Scene s;
   s.sensor_origin = Eigen::Vector3d(0.6, 0.6, 1.3);
   for (int i = 0; i < 240; ++i)
     for (int j = 0; j < 240; ++j) {
       const float x = 0.0025f + 0.005f * i, y = 0.0025f + 0.005f * j;
       s.xyz.emplace_back(x, y, 0.0f);
-      const float t = std::clamp((y - 0.36f) / 0.09f, 0.0f, 1.0f);
+      const float t =
+          blend > 0.0f ? std::clamp((y - 0.36f) / blend, 0.0f, 1.0f) : (y < 0.36f ? 0.0f : 1.0f);
       const Eigen::Vector3f c = (near * (1.0f - t) + far * t) * (1.0f + (shade - 1.0f) * x / 1.2f);
       s.rgb.push_back(Rgb{static_cast<std::uint8_t>(std::lround(c.x())),
                           static_cast<std::uint8_t>(std::lround(c.y())),

@@ -62,6 +62,7 @@ enum class GrowthMethod {
   /// compatible planes and a step-free border are merged, and segments below
   /// voxel_min_segment_size points are absorbed into their neighbours (small_segment_policy);
   /// segments still below voxel_leftover_size join a same-colour neighbour (the leftover merge);
+  /// segments of two colours that meet at a sharp edge are cut in two (voxel_colour_split);
   /// beyond voxel_max_segments segments, the joins of least risk are made (the segment cap). Every
   /// point takes its voxel's segment, except the points of voxels at a segment border, which may
   /// go to an adjacent segment (voxel_border_points), and the slab edges (voxel_slab_edge).
@@ -324,6 +325,25 @@ struct SegmentationParams {
   double voxel_border_colour_weight = 2.0;
   /// In [0, 100], in the cost's units.
   double voxel_border_keep = 0.5;
+  /// Session 14, RGB units (0 turns it off; no effect on clouds without RGB): the colour split,
+  /// after the leftover merge and before the segment cap. The growth's colour tests compare a
+  /// voxel with its neighbours (a colour edge blurred over mixed voxels passes them) and the
+  /// merges' compare mean colours with wide limits (45 apart, 15 in chroma) so that one surface
+  /// in light and shade stays whole. So two things of colours 15-30 apart that no geometry
+  /// separates end in one segment: a foot rail flush under a desk's leg panel, a chair's frame
+  /// around its back, a grey board on a cream wall. Each segment of at least 60 voxels is cut in
+  /// two by two-means of its voxels' mean colours (weighted by points) when the two sides' means
+  /// are at least this far apart (Euclidean) and at least 3 times the RMS scatter of the voxels
+  /// about their side's mean (two colours, not one colour's texture), the colour jumps across the
+  /// border between the sides (the mean difference of adjacent voxels of the two sides, along the
+  /// line between the means, at least 0.4 of the means' distance: an edge within a voxel or two,
+  /// not a gradient of light, nor an edge blurred over several voxels, which the growth's tests
+  /// already see), at most 5% of the segment's voxels lie off each side's largest connected piece
+  /// (they go to the other side) and each side keeps at least 30 voxels and
+  /// voxel_min_segment_size points. The sides are tested again once; the segment cap never joins
+  /// them again. 16: on the tuning scenes 10 and 13 were worse, 20 no better (docs/results.md,
+  /// "Session 14"). >= 0, finite.
+  double voxel_colour_split = 16.0;
   /// Session 10: the segment cap (0: none), after the leftover merge and before the border points
   /// and the slab edges (which only move points and voxels between existing segments, so the
   /// count cannot grow after it). While more than this many segments hold voxels, the join of

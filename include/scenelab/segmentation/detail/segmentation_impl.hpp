@@ -130,6 +130,8 @@ inline void validate(const SegmentationParams& params) {
     fail("voxel_border_colour_weight", "must be in [0, 100] (0: planes only)");
   if (!(params.voxel_border_keep >= 0.0 && params.voxel_border_keep <= 100.0))
     fail("voxel_border_keep", "must be in [0, 100]");
+  if (!(params.voxel_colour_split >= 0.0) || !std::isfinite(params.voxel_colour_split))
+    fail("voxel_colour_split", "must be finite and >= 0 (0: off)");
   if (params.voxel_max_segments < 0) fail("voxel_max_segments", "must be >= 0 (0: no cap)");
   if (!(params.voxel_max_segments_risk >= 0.0))
     fail("voxel_max_segments_risk", "must be >= 0 (infinity: no limit)");
