@@ -194,6 +194,18 @@ BENCHMARK(BM_Scenelab_SimHome_NoSlabBand)
     ->UseRealTime()
     ->Iterations(3);
 
+// Session 14: the cost of the colour split (voxel_colour_split = 0: off), on the office of
+// BM_Scenelab_SimOffice.
+void BM_Scenelab_SimOffice_NoColourSplit(benchmark::State& state) {
+  SegmentationParams p;
+  p.voxel_colour_split = 0.0;
+  run_scenelab(state, sim_office(), p);
+}
+BENCHMARK(BM_Scenelab_SimOffice_NoColourSplit)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(3);
+
 }  // namespace
 }  // namespace scenelab
 
