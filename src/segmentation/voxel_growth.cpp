@@ -392,11 +392,13 @@ void for_each_voxel_within(const Voxels& vx, const std::vector<std::int32_t>& la
   }
 }
 
-/// Two ranks that the merge passes must not join again (the two sides of a split region).
+/// Two ranks that the merge passes and the segment cap must not join (the two sides of a split
+/// region or of a colour split).
 using RankPairs = std::vector<std::pair<std::uint32_t, std::uint32_t>>;
 
 /// True when joining the roots ra and rb would join two sides of a split (SegmentationParams::
-/// voxel_split_step): some kept-apart pair has one rank under each root.
+/// voxel_split_step, or voxel_colour_split for the segment cap): some kept-apart pair has one rank
+/// under each root.
 bool kept_apart(std::vector<std::uint32_t>& parent, const RankPairs& apart, std::uint32_t ra,
                 std::uint32_t rb) {
   for (const auto& [x, y] : apart) {
@@ -1352,26 +1354,29 @@ std::vector<std::uint32_t> merge_leftovers(const Voxels& vx, const std::vector<s
 
 /// Session 14, the colour split (SegmentationParams::voxel_colour_split): a segment made of two
 /// things of two colours that no geometry separates (a rail flush under a leg panel, a chair's
-/// frame around its back, a grey board on a cream wall) is cut in two. Each segment of at least
-/// 2 kColourMinSideVoxels voxels: two-means of its voxels' mean colours (RGB, weighted by
-/// points), started from the sign along the principal axis of their scatter. The cut is made when
-/// the two sides' mean colours are at least voxel_colour_split apart and at least
-/// kColourMinSeparation times the within-side RMS scatter (two colours, not one colour's
-/// texture or shading), the colour jumps across the border (the mean difference of adjacent
-/// voxels of the two sides along the axis between the means) at least kColourMinJump of the
-/// means' distance (an edge, not a gradient of light), each side has kColourMinSideVoxels voxels
-/// and voxel_min_segment_size points in its largest piece, and at most kColourMaxFragmentShare
-/// of the segment's voxels lie in the sides' other pieces (which go to the other side). The sides
-/// are tested again (2 levels) and are kept apart from each other in the segment cap.
+/// frame around its back, a board on a wall of a nearby colour) is cut in two. Each segment of at
+/// least 2 x kMinSideVoxels voxels: two-means of its voxels' mean colours (RGB, weighted by
+/// points), started from the sign along the principal axis of their scatter (at most kRounds
+/// rounds). The two-means sides' means must be at least voxel_colour_split apart and at least
+/// kMinSeparation times the RMS scatter of the voxels about their side's mean (two colours, not
+/// one colour's texture). Then the voxels off their side's largest connected piece
+/// (26-neighbourhood within the segment) go to the other side, at most kMaxFragmentShare of the
+/// segment's voxels in all; each side must then have at least kMinSideVoxels voxels and
+/// voxel_min_segment_size points, and the colour must jump across the border (the mean
+/// difference of adjacent voxels of the two sides, along the line between the two-means means,
+/// at least kMinJump of their distance: an edge, not a gradient of light). The sides are tested
+/// again (kMaxDepth levels). Each side stays apart (`apart`, for the segment cap) from the other
+/// and from whatever the segment was kept apart from. No merge pass runs after it.
 void split_colours(const Voxels& vx, const SegmentationParams& params,
                    std::vector<std::int32_t>& label, int& num_ranks, RankPairs& apart) {
   const double min_distance = params.voxel_colour_split;
   if (!(min_distance > 0.0) || vx.colour.empty()) return;
-  constexpr double kColourMinSeparation = 3.0;
-  constexpr double kColourMinJump = 0.4;
-  constexpr double kColourMaxFragmentShare = 0.05;
-  constexpr std::size_t kColourMinSideVoxels = 30;
-  constexpr int kRounds = 10, kMaxDepth = 2;
+  constexpr double kMinSeparation = 3.0;      // the means' distance / the within-side RMS scatter
+  constexpr double kMinJump = 0.4;            // the border's mean jump / the means' distance
+  constexpr double kMaxFragmentShare = 0.05;  // voxels off their side's largest piece
+  constexpr std::size_t kMinSideVoxels = 30;
+  constexpr int kRounds = 10;  // two-means rounds
+  constexpr int kMaxDepth = 2;
   const std::size_t nv = vx.size();
   const auto nr = static_cast<std::size_t>(num_ranks);
   struct Work {
@@ -1389,67 +1394,73 @@ void split_colours(const Voxels& vx, const SegmentationParams& params,
   std::vector<std::int32_t> comp;
   std::vector<std::uint32_t> stack;
   for (std::size_t w = 0; w < work.size(); ++w) {
-    if (work[w].voxels.size() < 2 * kColourMinSideVoxels) continue;
-    const std::vector<std::uint32_t> region = work[w].voxels;
+    if (work[w].voxels.size() < 2 * kMinSideVoxels) continue;
+    // (work grows while it is walked: take what is needed.)
+    const std::vector<std::uint32_t> region = std::move(work[w].voxels);
     const std::int32_t rank = work[w].rank;
     const int depth = work[w].depth;
     const std::size_t n = region.size();
-    for (std::size_t i = 0; i < n; ++i) local[region[i]] = static_cast<std::int32_t>(i);
-    // Weighted mean and scatter of the voxels' colours; the start: the sign along the principal
-    // axis.
-    double m = 0.0;
-    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-    for (std::uint32_t v : region) {
-      m += vx.count[v];
-      mean += vx.count[v] * vx.colour[v].cast<double>();
-    }
-    mean /= m;
-    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-    for (std::uint32_t v : region) {
-      const Eigen::Vector3d d = vx.colour[v].cast<double>() - mean;
-      cov += vx.count[v] * d * d.transpose();
-    }
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(cov / m);
-    const Eigen::Vector3d axis = solver.eigenvectors().col(2);
-    side.assign(n, 0);
-    for (std::size_t i = 0; i < n; ++i)
-      side[i] = (vx.colour[region[i]].cast<double>() - mean).dot(axis) > 0.0 ? 1 : 0;
-    Eigen::Vector3d mu[2];
-    double mass[2];
-    for (int round = 0; round < kRounds; ++round) {
+    const auto colour_of = [&](std::size_t i) { return vx.colour[region[i]].cast<double>(); };
+    const auto weight_of = [&](std::size_t i) { return static_cast<double>(vx.count[region[i]]); };
+    Eigen::Vector3d mu[2] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+    double mass[2] = {0.0, 0.0};
+    const auto side_means = [&] {
       mu[0] = mu[1] = Eigen::Vector3d::Zero();
       mass[0] = mass[1] = 0.0;
       for (std::size_t i = 0; i < n; ++i) {
-        mu[side[i]] += vx.count[region[i]] * vx.colour[region[i]].cast<double>();
-        mass[side[i]] += vx.count[region[i]];
+        mu[side[i]] += weight_of(i) * colour_of(i);
+        mass[side[i]] += weight_of(i);
       }
-      if (!(mass[0] > 0.0) || !(mass[1] > 0.0)) break;
+      if (!(mass[0] > 0.0) || !(mass[1] > 0.0)) return false;
       mu[0] /= mass[0];
       mu[1] /= mass[1];
+      return true;
+    };
+    // The start: the sign along the principal axis of the weighted scatter.
+    double m = 0.0;
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (std::size_t i = 0; i < n; ++i) {
+      m += weight_of(i);
+      mean += weight_of(i) * colour_of(i);
+    }
+    mean /= m;
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    for (std::size_t i = 0; i < n; ++i) {
+      const Eigen::Vector3d d = colour_of(i) - mean;
+      cov += weight_of(i) * d * d.transpose();
+    }
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(cov / m);
+    const Eigen::Vector3d axis = solver.eigenvectors().col(2);
+    side.assign(n, 0);
+    for (std::size_t i = 0; i < n; ++i) side[i] = (colour_of(i) - mean).dot(axis) > 0.0 ? 1 : 0;
+    bool split = true;
+    for (int round = 0; round < kRounds && split; ++round) {
+      split = side_means();
+      if (!split) break;
       bool changed = false;
       for (std::size_t i = 0; i < n; ++i) {
-        const Eigen::Vector3d c = vx.colour[region[i]].cast<double>();
+        const Eigen::Vector3d c = colour_of(i);
         const std::uint8_t s = (c - mu[1]).squaredNorm() < (c - mu[0]).squaredNorm() ? 1 : 0;
         changed |= s != side[i];
         side[i] = s;
       }
       if (!changed) break;
     }
-    bool split = mass[0] > 0.0 && mass[1] > 0.0;
-    double distance = split ? (mu[1] - mu[0]).norm() : 0.0;
-    if (split && distance >= min_distance) {
+    // Two colours: the two-means sides' means (taken again for the last assignment) far enough
+    // apart, and far apart against the voxels' scatter about them.
+    double distance = 0.0;
+    if (split) split = side_means();
+    if (split) {
+      distance = (mu[1] - mu[0]).norm();
       double scatter = 0.0;
       for (std::size_t i = 0; i < n; ++i)
-        scatter +=
-            vx.count[region[i]] * (vx.colour[region[i]].cast<double>() - mu[side[i]]).squaredNorm();
+        scatter += weight_of(i) * (colour_of(i) - mu[side[i]]).squaredNorm();
       scatter = std::sqrt(scatter / m);
-      split = distance >= kColourMinSeparation * scatter;
-    } else {
-      split = false;
+      split = distance >= min_distance && distance >= kMinSeparation * scatter;
     }
+    for (std::size_t i = 0; i < n; ++i) local[region[i]] = static_cast<std::int32_t>(i);
     if (split) {
-      // Pieces of each side (26-neighbourhood within the region); the largest of each stays,
-      // the others go to the other side.
+      // Pieces of each side; the voxels off their side's largest piece go to the other side.
       comp.assign(n, -1);
       std::vector<std::size_t> comp_size;
       std::vector<std::uint8_t> comp_side;
@@ -1485,18 +1496,19 @@ void split_colours(const Voxels& vx, const SegmentationParams& params,
       for (std::size_t i = 0; i < n; ++i)
         if (comp[i] != largest[side[i]]) {
           ++fragments;
-          side[i] = 1 - side[i];
+          side[i] = static_cast<std::uint8_t>(1 - side[i]);
         }
-      std::size_t count_voxels[2] = {0, 0};
-      double points[2] = {0.0, 0.0};
+      // Both sides large.
+      std::size_t side_voxels[2] = {0, 0};
+      double side_points[2] = {0.0, 0.0};
       for (std::size_t i = 0; i < n; ++i) {
-        ++count_voxels[side[i]];
-        points[side[i]] += vx.count[region[i]];
+        ++side_voxels[side[i]];
+        side_points[side[i]] += weight_of(i);
       }
-      split = static_cast<double>(fragments) <= kColourMaxFragmentShare * static_cast<double>(n) &&
-              count_voxels[0] >= kColourMinSideVoxels && count_voxels[1] >= kColourMinSideVoxels &&
-              points[0] >= params.voxel_min_segment_size &&
-              points[1] >= params.voxel_min_segment_size;
+      const auto min_points = static_cast<double>(params.voxel_min_segment_size);
+      split = static_cast<double>(fragments) <= kMaxFragmentShare * static_cast<double>(n) &&
+              side_voxels[0] >= kMinSideVoxels && side_voxels[1] >= kMinSideVoxels &&
+              side_points[0] >= min_points && side_points[1] >= min_points;
     }
     if (split) {
       // An edge, not a gradient: the colour jumps across the border.
@@ -1513,31 +1525,30 @@ void split_colours(const Voxels& vx, const SegmentationParams& params,
           ++pairs;
         }
       }
-      split = pairs > 0 && jump / static_cast<double>(pairs) >= kColourMinJump * distance;
-    }
-    if (split) {
-      const auto other = static_cast<std::int32_t>(num_ranks++);
-      const auto r = static_cast<std::uint32_t>(rank);
-      const std::size_t earlier = apart.size();
-      for (std::size_t q = 0; q < earlier; ++q) {
-        if (apart[q].first != r && apart[q].second != r) continue;
-        apart.emplace_back(static_cast<std::uint32_t>(other),
-                           apart[q].first == r ? apart[q].second : apart[q].first);
-      }
-      apart.emplace_back(r, static_cast<std::uint32_t>(other));
-      Work sides[2];
-      sides[0].rank = rank;
-      sides[1].rank = other;
-      for (std::size_t i = 0; i < n; ++i) {
-        if (side[i] == 1) label[region[i]] = other;
-        sides[side[i]].voxels.push_back(region[i]);
-      }
-      for (Work& sd : sides) {
-        sd.depth = depth + 1;
-        if (sd.depth < kMaxDepth) work.push_back(std::move(sd));
-      }
+      split = pairs > 0 && jump / static_cast<double>(pairs) >= kMinJump * distance;
     }
     for (std::uint32_t v : region) local[v] = -1;
+    if (!split) continue;
+    const std::int32_t other = num_ranks++;
+    const auto r = static_cast<std::uint32_t>(rank);
+    const std::size_t earlier = apart.size();
+    for (std::size_t q = 0; q < earlier; ++q) {
+      if (apart[q].first != r && apart[q].second != r) continue;
+      apart.emplace_back(static_cast<std::uint32_t>(other),
+                         apart[q].first == r ? apart[q].second : apart[q].first);
+    }
+    apart.emplace_back(r, static_cast<std::uint32_t>(other));
+    Work sides[2];
+    sides[0].rank = rank;
+    sides[1].rank = other;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (side[i] == 1) label[region[i]] = other;
+      sides[side[i]].voxels.push_back(region[i]);
+    }
+    for (Work& sd : sides) {
+      sd.depth = depth + 1;
+      if (sd.depth < kMaxDepth) work.push_back(std::move(sd));
+    }
   }
 }
 

@@ -705,7 +705,7 @@ TEST(VoxelSlabBand, BadParameter) {
 
 const Eigen::Vector3f kGrey(120, 120, 120), kLightGrey(138, 138, 138);  // 31 apart
 
-/// Labels and count of testing::two_tone_floor with the colour split at `split` (0: off).
+/// The segmentation of `s` with the colour split at `split` (0: off), checked for coverage.
 Segmentation colour_split(const Scene& s, double split) {
   SegmentationParams prm = SegmentationParams::fused_scene();
   prm.voxel_colour_split = split;
@@ -730,6 +730,44 @@ TEST(VoxelColourSplit, CutsTwoFlushColoursThatMeetAtASharpEdge) {
   EXPECT_LT(wrong, 240 * 3);  // within a voxel of the edge
   // Not when the limit is above the two colours' distance.
   EXPECT_EQ(colour_split(s, 40.0).num_segments, 1);
+  // The same with the edge blended over one voxel (a row of mixed voxels, as at the edges of
+  // the simulated scenes): still cut, within a voxel of the blend.
+  const Scene mixed = testing::two_tone_floor(kGrey, kLightGrey, 1.0f, 0.015f);
+  ASSERT_EQ(colour_split(mixed, 0.0).num_segments, 1);
+  const Segmentation cut = colour_split(mixed, 16.0);
+  ASSERT_EQ(cut.num_segments, 2);
+  wrong = 0;
+  for (std::size_t p = 0; p < mixed.size(); ++p)
+    wrong += cut.segment[p] !=
+             (mixed.xyz[p].y() < 0.3675f ? cut.segment[0] : cut.segment[mixed.size() - 1]);
+  EXPECT_LT(wrong, 240 * 6);
+}
+
+TEST(VoxelColourSplit, CutsEachSideOnceMore) {
+  // Three greys with sharp edges: 150 where x < 0.6, 120 and 135 in the two quarters beyond it
+  // (y below and above 0.6). The merge pass joins them into one segment (the first and the union
+  // of the other two are 39 apart, within 45). The first cut takes the 150 half off, the second
+  // level cuts the rest in two, and a hard cap of 1 leaves all three: the quarter that the second
+  // cut gives a new rank inherits the first cut's pair, which keeps it from the half it touches.
+  Scene s = testing::two_tone_floor({120, 120, 120}, {120, 120, 120}, 1.0f, 0.0f);
+  for (std::size_t p = 0; p < s.size(); ++p) {
+    const Eigen::Vector3f& q = s.xyz[p];
+    const std::uint8_t g = q.x() < 0.6f ? 150 : (q.y() < 0.6f ? 120 : 135);
+    s.rgb[p] = Rgb{g, g, g};
+  }
+  ASSERT_EQ(colour_split(s, 0.0).num_segments, 1);
+  const Segmentation cut = colour_split(s, 16.0);
+  ASSERT_EQ(cut.num_segments, 3);
+  SegmentationParams prm = SegmentationParams::fused_scene();
+  prm.voxel_max_segments = 1;
+  prm.voxel_max_segments_risk = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(segment_scene(s, prm).segment, cut.segment);
+}
+
+TEST(VoxelColourSplit, NoEffectWithoutColour) {
+  Scene s = testing::two_tone_floor(kGrey, kLightGrey, 1.0f, 0.0f);
+  s.rgb.clear();
+  EXPECT_EQ(colour_split(s, 16.0).segment, colour_split(s, 0.0).segment);
 }
 
 TEST(VoxelColourSplit, LeavesShadingAndBlurredEdgesWhole) {
@@ -745,8 +783,7 @@ TEST(VoxelColourSplit, LeavesShadingAndBlurredEdgesWhole) {
 TEST(VoxelColourSplit, NoSideBelowTheMinimumSizeStays) {
   // A patch of 20 x 20 points (400) of the light grey, flush in the grey floor: the growth leaves
   // it as a small segment, which the floor absorbs. The colour split cuts it out again, unless
-  // voxel_min_segment_size is above its size: then the labels are those without the split (the
-  // split's own size rule; the last absorption of segments below that size would also undo it).
+  // voxel_min_segment_size is above its size: then the labels are those without the split.
   Scene s = testing::two_tone_floor(kGrey, kGrey);
   std::size_t inside = 0;
   for (std::size_t p = 0; p < s.size(); ++p) {
@@ -766,6 +803,9 @@ TEST(VoxelColourSplit, NoSideBelowTheMinimumSizeStays) {
   const Segmentation cut = run(16.0, 300);
   ASSERT_EQ(cut.num_segments, 2);
   EXPECT_NE(cut.segment[inside], cut.segment[0]);
+  // Without the border points, whose emptied segments (below voxel_min_segment_size) give their
+  // points away, only the split's own size rule can keep the patch in the floor.
+  prm.voxel_border_points = false;
   EXPECT_EQ(run(16.0, 500).segment, run(0.0, 500).segment);
 }
 

@@ -62,7 +62,8 @@ enum class GrowthMethod {
   /// compatible planes and a step-free border are merged, and segments below
   /// voxel_min_segment_size points are absorbed into their neighbours (small_segment_policy);
   /// segments still below voxel_leftover_size join a same-colour neighbour (the leftover merge);
-  /// segments of two colours that meet at a sharp edge are cut in two (voxel_colour_split);
+  /// segments of two colours that meet at a sharp edge are cut in two, and each side once more
+  /// (voxel_colour_split);
   /// beyond voxel_max_segments segments, the joins of least risk are made (the segment cap). Every
   /// point takes its voxel's segment, except the points of voxels at a segment border, which may
   /// go to an adjacent segment (voxel_border_points), and the slab edges (voxel_slab_edge).
@@ -210,7 +211,9 @@ struct SegmentationParams {
   /// caps, as long as their union stays below this many points: the flush spines of a row of
   /// books, each of its own colour, or pieces of one board. A wrong join costs at most the union.
   /// Off: at 3000 it took home 1 from 138 to 133 segments (not into 30-120) and cost up to
-  /// 0.0010 of pure share on the other tuning scenes (docs/segmentation.md, session 6).
+  /// 0.0010 of pure share on the other tuning scenes (docs/segmentation.md, session 6). The
+  /// colour split (voxel_colour_split, on by default) cuts such a union again when its colours
+  /// are 16 or more apart and meet at a sharp edge: set it to 0 with this.
   int voxel_leftover_flush_size = 0;
   /// Session 5, merge pass: two segments that are layers of one surface (the registration error
   /// offsets one surface seen by two views along its normal, so the growth makes two overlapping
@@ -327,22 +330,26 @@ struct SegmentationParams {
   double voxel_border_keep = 0.5;
   /// Session 14, RGB units (0 turns it off; no effect on clouds without RGB): the colour split,
   /// after the leftover merge and before the segment cap. The growth's colour tests compare a
-  /// voxel with its neighbours (a colour edge blurred over mixed voxels passes them) and the
-  /// merges' compare mean colours with wide limits (45 apart, 15 in chroma) so that one surface
-  /// in light and shade stays whole. So two things of colours 15-30 apart that no geometry
-  /// separates end in one segment: a foot rail flush under a desk's leg panel, a chair's frame
-  /// around its back, a grey board on a cream wall. Each segment of at least 60 voxels is cut in
-  /// two by two-means of its voxels' mean colours (weighted by points) when the two sides' means
-  /// are at least this far apart (Euclidean) and at least 3 times the RMS scatter of the voxels
-  /// about their side's mean (two colours, not one colour's texture), the colour jumps across the
-  /// border between the sides (the mean difference of adjacent voxels of the two sides, along the
-  /// line between the means, at least 0.4 of the means' distance: an edge within a voxel or two,
-  /// not a gradient of light, nor an edge blurred over several voxels, which the growth's tests
-  /// already see), at most 5% of the segment's voxels lie off each side's largest connected piece
-  /// (they go to the other side) and each side keeps at least 30 voxels and
-  /// voxel_min_segment_size points. The sides are tested again once; the segment cap never joins
-  /// them again. 16: on the tuning scenes 10 and 13 were worse, 20 no better (docs/results.md,
-  /// "Session 14"). >= 0, finite.
+  /// voxel with the voxels it is reached from (a colour edge blurred over mixed voxels passes
+  /// them), and the merges compare mean colours with wide limits (45 apart, 15 in chroma) so that
+  /// one surface in light and in shade stays whole. So two things whose colours are 15-30 apart
+  /// and that no geometry separates end in one segment: a foot rail flush under a desk's leg
+  /// panel, a chair's frame around its back, a board on a wall of a nearby colour. Each segment of
+  /// at least 60 voxels is cut in two by two-means of its voxels' mean colours (weighted by
+  /// points) when the two sides' means are at least this far apart (Euclidean) and at least 3
+  /// times the RMS scatter of the voxels about their side's mean (two colours, not one colour's
+  /// texture); the voxels off their side's largest connected piece then go to the other side (at
+  /// most 5% of the segment's voxels in all, or no cut), and each side must keep at least 30
+  /// voxels and voxel_min_segment_size points, with the colour jumping across the border between
+  /// the sides (the mean difference of adjacent voxels of the two sides, along the line between
+  /// the means, at least 0.4 of the means' distance: an edge within a voxel or two, not a
+  /// gradient of light, nor an edge blurred over several voxels, which the growth's tests
+  /// already see). Each side is tested once more, so a segment ends in up to four pieces. No merge
+  /// pass follows, and the segment cap never joins the sides again. It does not depend on the other
+  /// colour tests: it also cuts what the leftover merge's surface and flush rules joined whatever
+  /// their colours, and it is on when they are off (set it to 0 as well for a sensor whose colours
+  /// are badly registered to its depth). 16: on the tuning scenes 10 and 13 were worse, 20 no
+  /// better (docs/results.md, "Session 14"). >= 0, finite.
   double voxel_colour_split = 16.0;
   /// Session 10: the segment cap (0: none), after the leftover merge and before the border points
   /// and the slab edges (which only move points and voxels between existing segments, so the
@@ -352,7 +359,8 @@ struct SegmentationParams {
   /// b touches a (one voxel pair is enough), or lies within 6 cm of it (searched from the
   /// segments of fewer than 5,000 points; a segment that takes joins keeps its pieces' links)
   /// where a continues b's surface and their mean colours pass the merge pass's limits (a piece of
-  /// a wall cut off by an occlusion); never the two sides of a split (voxel_split_step). 120: the
+  /// a wall cut off by an occlusion); never the two sides of a split (voxel_split_step) or of a
+  /// colour split (voxel_colour_split), so even a hard cap can be missed. 120: the
   /// paper's fused scenes had about 50 segments, and the inference's cost grows with segments and
   /// edges.
   int voxel_max_segments = 120;
