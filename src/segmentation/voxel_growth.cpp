@@ -408,6 +408,40 @@ bool kept_apart(std::vector<std::uint32_t>& parent, const RankPairs& apart, std:
   return false;
 }
 
+/// The connected pieces of each side of a region cut in two (26-neighbourhood, within the region
+/// and the side): comp[i] is the piece of the region's i-th voxel, pieces[c] the voxels of piece c
+/// in the order they were reached (pieces numbered from the region's first voxel on). local maps a
+/// voxel to its position in the region (-1 outside it); stack is scratch.
+void side_pieces(const Voxels& vx, const std::vector<std::uint32_t>& region,
+                 const std::vector<std::int32_t>& local, const std::vector<std::uint8_t>& side,
+                 std::vector<std::int32_t>& comp, std::vector<std::vector<std::uint32_t>>& pieces,
+                 std::vector<std::uint32_t>& stack) {
+  const std::size_t n = region.size();
+  comp.assign(n, -1);
+  pieces.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (comp[i] >= 0) continue;
+    const auto c = static_cast<std::int32_t>(pieces.size());
+    pieces.emplace_back();
+    comp[i] = c;
+    stack.assign(1, static_cast<std::uint32_t>(i));
+    while (!stack.empty()) {
+      const std::uint32_t u = stack.back();
+      stack.pop_back();
+      pieces.back().push_back(region[u]);
+      const std::uint32_t v = region[u];
+      for (std::uint32_t k = vx.nb_begin[v]; k < vx.nb_begin[v + 1]; ++k) {
+        const std::int32_t j = local[vx.nb[k]];
+        if (j < 0 || comp[static_cast<std::size_t>(j)] >= 0 ||
+            side[static_cast<std::size_t>(j)] != side[u])
+          continue;
+        comp[static_cast<std::size_t>(j)] = c;
+        stack.push_back(static_cast<std::uint32_t>(j));
+      }
+    }
+  }
+}
+
 /// Session 6 (s6-cut; SegmentationParams::voxel_split_cut_smoothness): relabels the two sides
 /// of a region (side, from the two-means partition) by alternating a plane fit per side (to the
 /// smoothed centroids xs) with an s-t minimum cut of a data term (squared distance to each side's
@@ -759,28 +793,7 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params, cons
     int pieces[2] = {0, 0};
     double fragments = 0.0;
     if (split) {
-      comp.assign(n, -1);
-      for (std::size_t i = 0; i < n; ++i) {
-        if (comp[i] >= 0) continue;
-        const auto c = static_cast<std::int32_t>(comp_voxels.size());
-        comp_voxels.emplace_back();
-        comp[i] = c;
-        stack.assign(1, static_cast<std::uint32_t>(i));
-        while (!stack.empty()) {
-          const std::uint32_t u = stack.back();
-          stack.pop_back();
-          comp_voxels.back().push_back(region[u]);
-          const std::uint32_t v = region[u];
-          for (std::uint32_t k = vx.nb_begin[v]; k < vx.nb_begin[v + 1]; ++k) {
-            const std::int32_t j = local[vx.nb[k]];
-            if (j < 0 || comp[static_cast<std::size_t>(j)] >= 0 ||
-                side[static_cast<std::size_t>(j)] != side[u])
-              continue;
-            comp[static_cast<std::size_t>(j)] = c;
-            stack.push_back(static_cast<std::uint32_t>(j));
-          }
-        }
-      }
+      side_pieces(vx, region, local, side, comp, comp_voxels, stack);
       for (const auto& cv : comp_voxels) {
         if (cv.size() >= kMinSideVoxels)
           ++pieces[side[static_cast<std::size_t>(local[cv.front()])]];
@@ -1392,6 +1405,7 @@ void split_colours(const Voxels& vx, const SegmentationParams& params,
   std::vector<std::int32_t> local(nv, -1);
   std::vector<std::uint8_t> side;
   std::vector<std::int32_t> comp;
+  std::vector<std::vector<std::uint32_t>> pieces;
   std::vector<std::uint32_t> stack;
   for (std::size_t w = 0; w < work.size(); ++w) {
     if (work[w].voxels.size() < 2 * kMinSideVoxels) continue;
@@ -1461,36 +1475,13 @@ void split_colours(const Voxels& vx, const SegmentationParams& params,
     for (std::size_t i = 0; i < n; ++i) local[region[i]] = static_cast<std::int32_t>(i);
     if (split) {
       // Pieces of each side; the voxels off their side's largest piece go to the other side.
-      comp.assign(n, -1);
-      std::vector<std::size_t> comp_size;
-      std::vector<std::uint8_t> comp_side;
-      for (std::size_t i = 0; i < n; ++i) {
-        if (comp[i] >= 0) continue;
-        const auto id = static_cast<std::int32_t>(comp_size.size());
-        comp_size.push_back(0);
-        comp_side.push_back(side[i]);
-        comp[i] = id;
-        stack.assign(1, static_cast<std::uint32_t>(i));
-        while (!stack.empty()) {
-          const std::uint32_t a = stack.back();
-          stack.pop_back();
-          ++comp_size.back();
-          const std::uint32_t v = region[a];
-          for (std::uint32_t k = vx.nb_begin[v]; k < vx.nb_begin[v + 1]; ++k) {
-            const std::int32_t j = local[vx.nb[k]];
-            if (j < 0 || comp[static_cast<std::size_t>(j)] >= 0 ||
-                side[static_cast<std::size_t>(j)] != side[i])
-              continue;
-            comp[static_cast<std::size_t>(j)] = id;
-            stack.push_back(static_cast<std::uint32_t>(j));
-          }
-        }
-      }
+      side_pieces(vx, region, local, side, comp, pieces, stack);
       std::int32_t largest[2] = {-1, -1};
-      for (std::size_t c = 0; c < comp_size.size(); ++c) {
-        std::int32_t& l = largest[comp_side[c]];
-        if (l < 0 || comp_size[c] > comp_size[static_cast<std::size_t>(l)])
-          l = static_cast<std::int32_t>(c);
+      for (std::size_t c = 0; c < pieces.size(); ++c) {
+        const std::uint8_t sc = side[static_cast<std::size_t>(local[pieces[c].front()])];
+        if (largest[sc] < 0 ||
+            pieces[c].size() > pieces[static_cast<std::size_t>(largest[sc])].size())
+          largest[sc] = static_cast<std::int32_t>(c);
       }
       std::size_t fragments = 0;
       for (std::size_t i = 0; i < n; ++i)

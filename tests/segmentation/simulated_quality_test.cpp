@@ -158,8 +158,8 @@ TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
       // Regression floors, per scene 0.01 below the measured pure-point share (session 9, with
       // the border points: office 0.976, 0.967, 0.977; home 0.9415, 0.958, 0.921: target 0.95;
       // session 8 office 0.972, 0.966, 0.973, home 0.943, 0.958, 0.924) and UE (<= 0.047);
-      // segment counts measured 47-136 (target 30-120; home 1 is above it: 138 before the
-      // segment cap of session 10, 132 in session 13, 136 with the colour split of session 14).
+      // segment counts measured 49-137 (target 30-120; home 1 is above it: 138 before the
+      // segment cap of session 10, 132 in session 13, 137 with the colour split of session 14).
       // With the tilt band
       // (SCENELAB_SIM_SPLIT_TILT=8, off by default) more segments: docs/results.md.
       const bool office = std::string(kind) == "office";
