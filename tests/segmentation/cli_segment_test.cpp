@@ -240,50 +240,48 @@ TEST(CliSegment, ColourRatio) {
   expect_one_line_error(r, "voxel_colour_ratio", dir.path() / "b");
 }
 
-TEST(CliSegment, SlabBand) {
-  // The unit tests' sofa front (testing::sofa_front) as a plain PCD: the stepped band changes its
-  // labels, and the CLI's labels are segment_scene's with --slab-band's value.
-  test::TempDir dir;
-  write_pcd(testing::sofa_front(0.01f, 0.09f), dir.path() / "sofa.pcd");
-  const std::string in = "'" + (dir.path() / "sofa.pcd").string() + "'";
-  const Scene sofa = read_point_cloud(dir.path() / "sofa.pcd");  // as the CLI reads it
+/// `scene` written to `dir` as a plain PCD: the CLI's labels with `option value` (voxels method)
+/// are segment_scene's with `field` at that value, for both values, and the two differ (the
+/// option does something on this cloud). Returns the PCD's path, quoted for the command line.
+std::string expect_option_reaches_library(const test::TempDir& dir, const Scene& scene,
+                                          const std::string& option,
+                                          double SegmentationParams::*field,
+                                          const std::pair<std::string, std::string>& values) {
+  write_pcd(scene, dir.path() / "in.pcd");
+  const std::string in = "'" + (dir.path() / "in.pcd").string() + "'";
+  const Scene read = read_point_cloud(dir.path() / "in.pcd");  // as the CLI reads it
   SegmentationParams prm = SegmentationParams::fused_scene();
-  auto labels = [&](double band) {
-    prm.voxel_slab_band = band;
-    return segment_scene(sofa, prm).segment;
+  auto labels = [&](const std::string& value) {
+    prm.*field = std::stod(value);
+    return segment_scene(read, prm).segment;
   };
-  ASSERT_NE(labels(0.0), labels(0.15));
-  for (const char* band : {"0", "0.15"}) {
-    const fs::path out = dir.path() / (std::string("b") + band);
-    const CliResult r = run_cli("segment " + in + " --out '" + out.string() +
-                                "' --method voxels --slab-band " + band);
-    ASSERT_EQ(r.code, 0) << r.err;
-    EXPECT_EQ(read_scene_bundle(out).segment, labels(std::stod(band))) << band;
+  EXPECT_NE(labels(values.first), labels(values.second)) << option;
+  for (const std::string& value : {values.first, values.second}) {
+    const fs::path out = dir.path() / ("out" + value);
+    const CliResult r = run_cli("segment " + in + " --out '" + out.string() + "' --method voxels " +
+                                option + " " + value);
+    EXPECT_EQ(r.code, 0) << r.err;
+    if (r.code == 0) {
+      EXPECT_EQ(read_scene_bundle(out).segment, labels(value)) << option << value;
+    }
   }
+  return in;
+}
+
+TEST(CliSegment, SlabBand) {
+  // The unit tests' sofa front (testing::sofa_front): the stepped band changes its labels.
+  test::TempDir dir;
+  expect_option_reaches_library(dir, testing::sofa_front(0.01f, 0.09f), "--slab-band",
+                                &SegmentationParams::voxel_slab_band, {"0", "0.15"});
 }
 
 TEST(CliSegment, ColourSplit) {
-  // Two greys 31 apart meeting at a sharp edge (testing::two_tone_floor) as a plain PCD: the
-  // colour split cuts the segment the merge pass joins, and the CLI's labels are segment_scene's
-  // with --colour-split's value.
+  // Two greys 31 apart meeting at a sharp edge (testing::two_tone_floor): the colour split cuts
+  // the segment the merge pass joins.
   test::TempDir dir;
-  write_pcd(testing::two_tone_floor({120, 120, 120}, {138, 138, 138}, 1.0f, 0.0f),
-            dir.path() / "floor.pcd");
-  const std::string in = "'" + (dir.path() / "floor.pcd").string() + "'";
-  const Scene floor = read_point_cloud(dir.path() / "floor.pcd");
-  SegmentationParams prm = SegmentationParams::fused_scene();
-  auto labels = [&](double split) {
-    prm.voxel_colour_split = split;
-    return segment_scene(floor, prm).segment;
-  };
-  ASSERT_NE(labels(0.0), labels(16.0));
-  for (const char* split : {"0", "16"}) {
-    const fs::path out = dir.path() / (std::string("c") + split);
-    const CliResult r = run_cli("segment " + in + " --out '" + out.string() +
-                                "' --method voxels --colour-split " + split);
-    ASSERT_EQ(r.code, 0) << r.err;
-    EXPECT_EQ(read_scene_bundle(out).segment, labels(std::stod(split))) << split;
-  }
+  const std::string in = expect_option_reaches_library(
+      dir, testing::two_tone_floor({120, 120, 120}, {138, 138, 138}, 1.0f, 0.0f), "--colour-split",
+      &SegmentationParams::voxel_colour_split, {"0", "16"});
   const fs::path bad = dir.path() / "bad";
   expect_one_line_error(
       run_cli("segment " + in + " --out '" + bad.string() + "' --method voxels --colour-split -1"),
