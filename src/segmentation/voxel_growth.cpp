@@ -408,6 +408,16 @@ bool kept_apart(std::vector<std::uint32_t>& parent, const RankPairs& apart, std:
   return false;
 }
 
+/// A new rank cut off rank `from` (a piece of a split, a side of a colour split) stays apart from
+/// every rank that `from` is kept apart from.
+void inherit_apart(RankPairs& apart, std::uint32_t from, std::uint32_t to) {
+  const std::size_t earlier = apart.size();
+  for (std::size_t q = 0; q < earlier; ++q) {
+    if (apart[q].first != from && apart[q].second != from) continue;
+    apart.emplace_back(to, apart[q].first == from ? apart[q].second : apart[q].first);
+  }
+}
+
 /// The connected pieces of each side of a region cut in two (26-neighbourhood, within the region
 /// and the side): comp[i] is the piece of the region's i-th voxel, pieces[c] the voxels of piece c
 /// in the order they were reached (pieces numbered from the region's first voxel on). local maps a
@@ -992,15 +1002,10 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params, cons
       for (std::size_t c = 0; c < comp_rank.size(); ++c) comp_rank[c] = c == 0 ? rank : num_ranks++;
       // A region that is itself a side of an earlier split: each new piece stays apart from
       // whatever that side was kept apart from (the first piece keeps the rank, and its pairs).
-      const auto r = static_cast<std::uint32_t>(rank);
-      const std::size_t earlier = apart.size();
-      for (std::size_t q = 0; q < earlier; ++q) {
-        if (apart[q].first != r && apart[q].second != r) continue;
-        const std::uint32_t other = apart[q].first == r ? apart[q].second : apart[q].first;
-        for (std::size_t c = 1; c < comp_voxels.size(); ++c)
-          if (comp_voxels[c].size() >= kMinSideVoxels)
-            apart.emplace_back(static_cast<std::uint32_t>(comp_rank[c]), other);
-      }
+      for (std::size_t c = 1; c < comp_voxels.size(); ++c)
+        if (comp_voxels[c].size() >= kMinSideVoxels)
+          inherit_apart(apart, static_cast<std::uint32_t>(rank),
+                        static_cast<std::uint32_t>(comp_rank[c]));
       // Adjacent components of opposite sides, both of at least kMinSideVoxels voxels, are kept
       // apart.
       std::vector<std::uint64_t> seen;
@@ -1521,14 +1526,8 @@ void split_colours(const Voxels& vx, const SegmentationParams& params,
     for (std::uint32_t v : region) local[v] = -1;
     if (!split) continue;
     const std::int32_t other = num_ranks++;
-    const auto r = static_cast<std::uint32_t>(rank);
-    const std::size_t earlier = apart.size();
-    for (std::size_t q = 0; q < earlier; ++q) {
-      if (apart[q].first != r && apart[q].second != r) continue;
-      apart.emplace_back(static_cast<std::uint32_t>(other),
-                         apart[q].first == r ? apart[q].second : apart[q].first);
-    }
-    apart.emplace_back(r, static_cast<std::uint32_t>(other));
+    inherit_apart(apart, static_cast<std::uint32_t>(rank), static_cast<std::uint32_t>(other));
+    apart.emplace_back(static_cast<std::uint32_t>(rank), static_cast<std::uint32_t>(other));
     Work sides[2];
     sides[0].rank = rank;
     sides[1].rank = other;
