@@ -42,6 +42,7 @@ struct SegmentOptions {
   double voxel_max_segments_risk = SegmentationParams{}.voxel_max_segments_risk;
   double voxel_colour_ratio = SegmentationParams{}.voxel_colour_ratio;
   double voxel_colour_split = SegmentationParams{}.voxel_colour_split;
+  double voxel_colour_split_chroma = SegmentationParams{}.voxel_colour_split_chroma;
   std::vector<double> up{SegmentationParams{}.up.x(), SegmentationParams{}.up.y(),
                          SegmentationParams{}.up.z()};
 };
@@ -85,6 +86,7 @@ void run(const SegmentOptions& o) {
   params.voxel_colour_ratio = o.voxel_colour_ratio;
   params.voxel_merge_colour_ratio = o.voxel_colour_ratio;
   params.voxel_colour_split = o.voxel_colour_split;
+  params.voxel_colour_split_chroma = o.voxel_colour_split_chroma;
   params.up = Eigen::Vector3d(o.up[0], o.up[1], o.up[2]);
   SegmentGraphParams graph_params;
   graph_params.context_range =
@@ -181,6 +183,10 @@ const Registration kSegment{
                       "RGB distance: a segment whose voxels' colours form two groups at least "
                       "this far apart, meeting at a sharp colour edge, is cut in two (voxels "
                       "method; default 16; 0: off)");
+      cmd->add_option("--colour-split-chroma", o->voxel_colour_split_chroma,
+                      "chroma distance (brightness taken out, scaled to a mid grey): the colour "
+                      "split's second test, for two colours that differ in hue rather than "
+                      "brightness (voxels method; default 5; 0: off)");
       cmd->add_option("--up", o->up,
                       "X Y Z: the world's up direction, used by the slab edges only (voxels "
                       "method; default 0 0 1; an upright camera's optical frame: 0 -1 0)")

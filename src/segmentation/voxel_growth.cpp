@@ -1385,13 +1385,25 @@ std::vector<std::uint32_t> merge_leftovers(const Voxels& vx, const std::vector<s
 /// at least kMinJump of their distance: an edge, not a gradient of light). The sides are tested
 /// again (kMaxDepth levels). Each side stays apart (`apart`, for the segment cap) from the other
 /// and from whatever the segment was kept apart from. No merge pass runs after it.
+/// Session 15 (voxel_colour_split_chroma): when the RGB two-means fails its distance or scatter
+/// test, the same two-means and tests are made on the voxels' chroma (chroma_of), with
+/// voxel_colour_split_chroma for the distance and kMaxChromaFragmentShare for the fragments.
 void split_colours(const Voxels& vx, const SegmentationParams& params,
                    std::vector<std::int32_t>& label, int& num_ranks, RankPairs& apart) {
   const double min_distance = params.voxel_colour_split;
   if (!(min_distance > 0.0) || vx.colour.empty()) return;
+  const double min_chroma = params.voxel_colour_split_chroma;
   constexpr double kMinSeparation = 3.0;      // the means' distance / the within-side RMS scatter
   constexpr double kMinJump = 0.4;            // the border's mean jump / the means' distance
   constexpr double kMaxFragmentShare = 0.05;  // voxels off their side's largest piece
+  constexpr double kMaxChromaFragmentShare = 0.10;  // the same in chroma (noisier)
+  // A colour without its brightness b (the mean of R, G, B): its chroma c - b, scaled to the
+  // brightness of a mid grey, kGrey; kDarkOffset damps the noise of dark colours.
+  constexpr double kGrey = 128.0, kDarkOffset = 10.0;
+  const auto chroma_of = [](const Eigen::Vector3d& c) -> Eigen::Vector3d {
+    const double b = c.sum() / 3.0;
+    return (c - Eigen::Vector3d::Constant(b)) * ((kGrey + kDarkOffset) / (b + kDarkOffset));
+  };
   constexpr std::size_t kMinSideVoxels = 30;
   constexpr int kRounds = 10;  // two-means rounds
   constexpr int kMaxDepth = 2;
@@ -1419,7 +1431,12 @@ void split_colours(const Voxels& vx, const SegmentationParams& params,
     const std::int32_t rank = work[w].rank;
     const int depth = work[w].depth;
     const std::size_t n = region.size();
-    const auto colour_of = [&](std::size_t i) { return vx.colour[region[i]].cast<double>(); };
+    bool in_chroma = false;  // the space of the two-means: RGB, or chroma (chroma_of)
+    const auto colour_at = [&](std::uint32_t v) -> Eigen::Vector3d {
+      const Eigen::Vector3d c = vx.colour[v].cast<double>();
+      return in_chroma ? chroma_of(c) : c;
+    };
+    const auto colour_of = [&](std::size_t i) { return colour_at(region[i]); };
     const auto weight_of = [&](std::size_t i) { return static_cast<double>(vx.count[region[i]]); };
     Eigen::Vector3d mu[2] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
     double mass[2] = {0.0, 0.0};
@@ -1435,47 +1452,58 @@ void split_colours(const Voxels& vx, const SegmentationParams& params,
       mu[1] /= mass[1];
       return true;
     };
-    // The start: the sign along the principal axis of the weighted scatter.
-    double m = 0.0;
-    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-    for (std::size_t i = 0; i < n; ++i) {
-      m += weight_of(i);
-      mean += weight_of(i) * colour_of(i);
-    }
-    mean /= m;
-    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-    for (std::size_t i = 0; i < n; ++i) {
-      const Eigen::Vector3d d = colour_of(i) - mean;
-      cov += weight_of(i) * d * d.transpose();
-    }
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(cov / m);
-    const Eigen::Vector3d axis = solver.eigenvectors().col(2);
-    side.assign(n, 0);
-    for (std::size_t i = 0; i < n; ++i) side[i] = (colour_of(i) - mean).dot(axis) > 0.0 ? 1 : 0;
-    bool split = true;
-    for (int round = 0; round < kRounds && split; ++round) {
-      split = side_means();
-      if (!split) break;
-      bool changed = false;
-      for (std::size_t i = 0; i < n; ++i) {
-        const Eigen::Vector3d c = colour_of(i);
-        const std::uint8_t s = (c - mu[1]).squaredNorm() < (c - mu[0]).squaredNorm() ? 1 : 0;
-        changed |= s != side[i];
-        side[i] = s;
-      }
-      if (!changed) break;
-    }
-    // Two colours: the two-means sides' means (taken again for the last assignment) far enough
-    // apart, and far apart against the voxels' scatter about them.
+    // Two-means in the current space, and whether its two sides are two colours at least
+    // `at_least` apart.
     double distance = 0.0;
-    if (split) split = side_means();
-    if (split) {
-      distance = (mu[1] - mu[0]).norm();
-      double scatter = 0.0;
-      for (std::size_t i = 0; i < n; ++i)
-        scatter += weight_of(i) * (colour_of(i) - mu[side[i]]).squaredNorm();
-      scatter = std::sqrt(scatter / m);
-      split = distance >= min_distance && distance >= kMinSeparation * scatter;
+    const auto two_colours = [&](double at_least) {
+      // The start: the sign along the principal axis of the weighted scatter.
+      double m = 0.0;
+      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+      for (std::size_t i = 0; i < n; ++i) {
+        m += weight_of(i);
+        mean += weight_of(i) * colour_of(i);
+      }
+      mean /= m;
+      Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+      for (std::size_t i = 0; i < n; ++i) {
+        const Eigen::Vector3d d = colour_of(i) - mean;
+        cov += weight_of(i) * d * d.transpose();
+      }
+      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(cov / m);
+      const Eigen::Vector3d axis = solver.eigenvectors().col(2);
+      side.assign(n, 0);
+      for (std::size_t i = 0; i < n; ++i) side[i] = (colour_of(i) - mean).dot(axis) > 0.0 ? 1 : 0;
+      bool split = true;
+      for (int round = 0; round < kRounds && split; ++round) {
+        split = side_means();
+        if (!split) break;
+        bool changed = false;
+        for (std::size_t i = 0; i < n; ++i) {
+          const Eigen::Vector3d c = colour_of(i);
+          const std::uint8_t s = (c - mu[1]).squaredNorm() < (c - mu[0]).squaredNorm() ? 1 : 0;
+          changed |= s != side[i];
+          side[i] = s;
+        }
+        if (!changed) break;
+      }
+      // Two colours: the two-means sides' means (taken again for the last assignment) far enough
+      // apart, and far apart against the voxels' scatter about them.
+      if (split) split = side_means();
+      if (split) {
+        distance = (mu[1] - mu[0]).norm();
+        double scatter = 0.0;
+        for (std::size_t i = 0; i < n; ++i)
+          scatter += weight_of(i) * (colour_of(i) - mu[side[i]]).squaredNorm();
+        scatter = std::sqrt(scatter / m);
+        split = distance >= at_least && distance >= kMinSeparation * scatter;
+      }
+      return split;
+    };
+    in_chroma = false;
+    bool split = two_colours(min_distance);
+    if (!split && min_chroma > 0.0) {
+      in_chroma = true;
+      split = two_colours(min_chroma);
     }
     for (std::size_t i = 0; i < n; ++i) local[region[i]] = static_cast<std::int32_t>(i);
     if (split) {
@@ -1502,7 +1530,8 @@ void split_colours(const Voxels& vx, const SegmentationParams& params,
         side_points[side[i]] += weight_of(i);
       }
       const auto min_points = static_cast<double>(params.voxel_min_segment_size);
-      split = static_cast<double>(fragments) <= kMaxFragmentShare * static_cast<double>(n) &&
+      const double max_fragments = in_chroma ? kMaxChromaFragmentShare : kMaxFragmentShare;
+      split = static_cast<double>(fragments) <= max_fragments * static_cast<double>(n) &&
               side_voxels[0] >= kMinSideVoxels && side_voxels[1] >= kMinSideVoxels &&
               side_points[0] >= min_points && side_points[1] >= min_points;
     }
@@ -1517,7 +1546,7 @@ void split_colours(const Voxels& vx, const SegmentationParams& params,
         for (std::uint32_t k = vx.nb_begin[v]; k < vx.nb_begin[v + 1]; ++k) {
           const std::int32_t j = local[vx.nb[k]];
           if (j < 0 || side[static_cast<std::size_t>(j)] != 1) continue;
-          jump += (vx.colour[vx.nb[k]] - vx.colour[v]).cast<double>().dot(u);
+          jump += (colour_at(vx.nb[k]) - colour_at(v)).dot(u);
           ++pairs;
         }
       }
@@ -1749,12 +1778,14 @@ std::vector<std::uint32_t> cap_segments(const Voxels& vx, const std::vector<std:
 }
 
 /// Absorption of unsettled voxels (absorb_rounds.hpp) scored by |n_S . (x - a_t)| / tau(d) +
-/// |colour - colour_t| / voxel_colour_distance for a settled neighbour t of segment S: the
-/// distance to S's plane (normal n_S) through t's anchor a_t, the grown voxel of S that t's chain
-/// of absorptions started from (t itself when t was grown), so a chain of absorptions cannot
-/// creep round a crease one voxel at a time (each step being close to the plane through the
-/// previous one), plus the colour difference to t. Only scores below max_score count. Blurred
-/// normals near creases play no part: the centroids decide.
+/// max(|colour - colour_t|, |colour - colour_a_t|) / voxel_colour_distance for a settled
+/// neighbour t of segment S: the distance to S's plane (normal n_S) through t's anchor a_t, the
+/// grown voxel of S that t's chain of absorptions started from (t itself when t was grown), so a
+/// chain of absorptions cannot creep round a crease one voxel at a time (each step being close to
+/// the plane through the previous one), plus the colour difference to t or to a_t, whichever is
+/// larger (session 15): nor can the chain drift in colour a little at each step, from a shelf
+/// board into the books on it. Only scores below max_score count. Blurred normals near creases
+/// play no part: the centroids decide.
 struct Absorber {
   const Voxels& vx;
   const Tolerance& tau;
@@ -1779,7 +1810,10 @@ struct Absorber {
     auto score = [&](std::uint32_t c, std::uint32_t t) {
       const Eigen::Vector3f& n = seg_normal[static_cast<std::size_t>(label[t])];
       float s = std::abs(n.dot(vx.centroid[c] - vx.centroid[anchor[t]])) / tau(vx.depth[c]);
-      if (inv_colour > 0.0f) s += (vx.colour[c] - vx.colour[t]).norm() * inv_colour;
+      if (inv_colour > 0.0f)
+        s += std::max((vx.colour[c] - vx.colour[t]).norm(),
+                      (vx.colour[c] - vx.colour[anchor[t]]).norm()) *
+             inv_colour;
       return s;
     };
     auto on_settle = [&](std::uint32_t c, std::uint32_t t) {

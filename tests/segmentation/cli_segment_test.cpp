@@ -288,6 +288,19 @@ TEST(CliSegment, ColourSplit) {
       "voxel_colour_split", bad);
 }
 
+TEST(CliSegment, ColourSplitChroma) {
+  // A grey and a cream of one brightness, 9 apart in RGB and 7 in chroma, meeting at a sharp
+  // edge: only the chroma test cuts the segment the growth makes.
+  test::TempDir dir;
+  const std::string in = expect_option_reaches_library(
+      dir, testing::two_tone_floor({171, 171, 171}, {177, 172, 164}, 1.0f, 0.0f),
+      "--colour-split-chroma", &SegmentationParams::voxel_colour_split_chroma, {"0", "5"});
+  const fs::path bad = dir.path() / "bad";
+  expect_one_line_error(run_cli("segment " + in + " --out '" + bad.string() +
+                                "' --method voxels --colour-split-chroma -1"),
+                        "voxel_colour_split_chroma", bad);
+}
+
 TEST(CliSegment, AllNaNCloudIsATypedError) {
   test::TempDir dir;
   Scene s;

@@ -1,7 +1,7 @@
 // Tests of the split of grown regions (SegmentationParams::voxel_split_step, session 6; the cut,
 // s6-cut; the tilt band, voxel_split_tilt_deg, session 7) and of the slab edges
 // (voxel_slab_edge, session 8, and voxel_slab_band, session 13) and the colour split
-// (voxel_colour_split, session 14) at the end of the file: a floor
+// (voxel_colour_split, session 14, and its chroma test, session 15) at the end of the file: a floor
 // whose two halves are parallel planes 8 mm apart, joined by a gentle ramp that the growth
 // crosses, is one segment without the split and two with it (and the merge passes do not join
 // them again); a flat noisy floor and a gently curved surface stay one segment; the output is
@@ -821,6 +821,54 @@ TEST(VoxelColourSplit, BadParameter) {
   expect_rejected(testing::two_tone_floor(kGrey, kLightGrey, 1.0f, 0.0f),
                   &SegmentationParams::voxel_colour_split,
                   {-1.0, std::numeric_limits<double>::infinity()});
+  expect_rejected(testing::two_tone_floor(kGrey, kLightGrey, 1.0f, 0.0f),
+                  &SegmentationParams::voxel_colour_split_chroma,
+                  {-1.0, std::numeric_limits<double>::infinity()});
+}
+
+// ---- the colour split in chroma (voxel_colour_split_chroma, session 15) ------------------------
+
+// A neutral grey and a cream of about the same brightness: 9.3 apart in RGB (below the RGB test's
+// 16), 7.1 apart in chroma (scaled to a mid grey: (c - b) * 138 / (b + 10)), like office 9's
+// board on its wall.
+const Eigen::Vector3f kBoardGrey(171, 171, 171), kCream(177, 172, 164);
+
+/// The segmentation of `s` with the colour split at 16 and its chroma test at `chroma` (0: off).
+Segmentation chroma_split(const Scene& s, double chroma, double split = 16.0) {
+  SegmentationParams prm = SegmentationParams::fused_scene();
+  prm.voxel_colour_split = split;
+  prm.voxel_colour_split_chroma = chroma;
+  Segmentation seg = segment_scene(s, prm);
+  check_coverage(s, seg);
+  return seg;
+}
+
+TEST(VoxelColourSplitChroma, CutsTwoHuesOfOneBrightnessAtASharpEdge) {
+  // The growth joins the two (9.3 per step, below its 20): one segment, which the RGB test leaves
+  // whole. The chroma test cuts it along the edge.
+  const Scene s = testing::two_tone_floor(kBoardGrey, kCream, 1.0f, 0.0f);
+  ASSERT_EQ(chroma_split(s, 0.0).num_segments, 1);
+  const Segmentation on = chroma_split(s, SegmentationParams{}.voxel_colour_split_chroma);
+  ASSERT_EQ(on.num_segments, 2);
+  const std::int32_t near = on.segment[0], far = on.segment[s.size() - 1];
+  ASSERT_NE(near, far);
+  int wrong = 0;
+  for (std::size_t p = 0; p < s.size(); ++p)
+    wrong += on.segment[p] != (s.xyz[p].y() < 0.36f ? near : far);
+  EXPECT_LT(wrong, 240 * 3);  // within a voxel of the edge
+  // Not above the two hues' distance, and not when the colour split is off.
+  EXPECT_EQ(chroma_split(s, 8.0).num_segments, 1);
+  EXPECT_EQ(chroma_split(s, 5.0, 0.0).num_segments, 1);
+}
+
+TEST(VoxelColourSplitChroma, LeavesOneHueInLightAndShadeWhole) {
+  // The cream shaded by 30% across the floor: 50 apart in RGB from end to end, but its chroma
+  // scaled to a mid grey changes by under 1%. Neither test cuts it, nor an edge between the cream
+  // and its own shade 5% darker (15 apart in RGB, 0.1 in chroma).
+  EXPECT_EQ(chroma_split(testing::two_tone_floor(kCream, kCream, 1.3f), 5.0).num_segments, 1);
+  EXPECT_EQ(
+      chroma_split(testing::two_tone_floor(kCream, 0.95f * kCream, 1.0f, 0.0f), 5.0).num_segments,
+      1);
 }
 
 }  // namespace

@@ -389,6 +389,48 @@ TEST(VoxelSegmentation, SmallSegmentPolicies) {
   EXPECT_GE(none.dropped_points, 5u);
 }
 
+TEST(VoxelSegmentation, AbsorptionChainsDoNotDriftInColour) {
+  // A grey floor (120) whose right half brightens evenly from 120 to 220 (x from 0.6 to 1.2 m),
+  // with the small-segment absorption alone at work (no merges, leftover merge, colour split,
+  // cap or border points). With a region colour limit of 10 the growth cuts the ramp into bands
+  // of 2,880 points, all below voxel_min_segment_size (6,000), so the bands' voxels are absorbed
+  // from the grey segment, voxel by voxel: each step to a neighbour 2.5 greys (4.3 in RGB) away.
+  // The first pass also compares each voxel with its chain's anchor (the grey segment's voxel the
+  // chain started from, grey 124): it stops where that difference reaches voxel_absorb_score x
+  // voxel_colour_distance (40 in RGB, 23 greys), and the ramp beyond becomes a segment. Compared
+  // with the neighbour only, the chain would cross the whole ramp.
+  Scene s = testing::two_tone_floor({120, 120, 120}, {120, 120, 120}, 1.0f, 0.0f);
+  for (std::size_t p = 0; p < s.size(); ++p) {
+    const float x = s.xyz[p].x();
+    const auto g = static_cast<std::uint8_t>(
+        std::lround(x < 0.6f ? 120.0f : 120.0f + (x - 0.6f) / 0.6f * 100.0f));
+    s.rgb[p] = Rgb{g, g, g};
+  }
+  SegmentationParams prm = SegmentationParams::fused_scene();
+  prm.voxel_merge_angle_deg = 0.0;
+  prm.voxel_leftover_size = 0;
+  prm.voxel_colour_split = 0.0;
+  prm.voxel_border_points = false;
+  prm.voxel_max_segments = 0;
+  prm.voxel_region_colour_distance = 10.0;
+  prm.voxel_min_segment_size = 6000;
+  // The grey where the first point's segment ends (row by row the same), for an absorption score.
+  const auto end_of_grey = [&](double score) {
+    prm.voxel_absorb_score = score;
+    const Segmentation seg = segment_scene(s, prm);
+    check_coverage(s, seg);
+    int first_other = 256;
+    for (std::size_t p = 0; p < s.size(); ++p)
+      if (seg.segment[p] != seg.segment[0]) first_other = std::min<int>(first_other, s.rgb[p][0]);
+    return first_other;
+  };
+  const int at2 = end_of_grey(2.0), at4 = end_of_grey(4.0);
+  EXPECT_GE(at2, 124 + 23 - 3);  // 40 / sqrt(3) above the anchor, within about a voxel
+  EXPECT_LE(at2, 124 + 23 + 3);
+  EXPECT_GE(at4, 124 + 46 - 3);  // twice as far with twice the score
+  EXPECT_LE(at4, 124 + 46 + 3);
+}
+
 /// A 1 m x 1 m floor (z = 0, points every 5 mm) with a 20 cm x 10 cm vertical flap standing on
 /// it (y = 0.5, facing the camera), seen from (0.5, -0.6, 1.2); the flap's colour is `flap`.
 /// Returns the scene; flap points are the last ones (`flap_points` of them).

@@ -18,6 +18,12 @@
 // hard cap) with the segment cap, SCENELAB_SIM_MIN_SIZE=<points> with voxel_min_segment_size,
 // SCENELAB_SIM_COLOUR_RATIO=<ratio> and SCENELAB_SIM_MERGE_COLOUR_RATIO=<ratio> (0: off) with the
 // brightness ratio tests; SCENELAB_SIM_COLOUR_SPLIT=<distance> (0: off) with voxel_colour_split,
+// SCENELAB_SIM_COLOUR_SPLIT_CHROMA=<distance> (0: off) with voxel_colour_split_chroma,
+// SCENELAB_SIM_MERGE_ANGLE, SCENELAB_SIM_REGION_ANGLE and SCENELAB_SIM_LOCAL_ANGLE=<degrees> with
+// voxel_merge_angle_deg (0: no merge pass), voxel_region_angle_deg and voxel_local_angle_deg,
+// SCENELAB_SIM_LEFTOVER_SIZE=<points> (0: off), SCENELAB_SIM_LAYER_OVERLAP=<share> (0: off) and
+// SCENELAB_SIM_ABSORB_SCORE=<score> with voxel_leftover_size, voxel_layer_overlap and
+// voxel_absorb_score,
 // SCENELAB_SIM_COLOUR_DISTANCE, SCENELAB_SIM_REGION_COLOUR and SCENELAB_SIM_MERGE_CHROMA=<distance>
 // with voxel_colour_distance, voxel_region_colour_distance and voxel_merge_chroma_distance;
 // SCENELAB_SIM_DUMP=2 prints every segment's majority part instead of the impure segments.
@@ -103,9 +109,16 @@ TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
   override_from_env("SCENELAB_SIM_COLOUR_RATIO", params.voxel_colour_ratio);
   override_from_env("SCENELAB_SIM_MERGE_COLOUR_RATIO", params.voxel_merge_colour_ratio);
   override_from_env("SCENELAB_SIM_COLOUR_SPLIT", params.voxel_colour_split);
+  override_from_env("SCENELAB_SIM_COLOUR_SPLIT_CHROMA", params.voxel_colour_split_chroma);
   override_from_env("SCENELAB_SIM_MERGE_CHROMA", params.voxel_merge_chroma_distance);
   override_from_env("SCENELAB_SIM_COLOUR_DISTANCE", params.voxel_colour_distance);
   override_from_env("SCENELAB_SIM_REGION_COLOUR", params.voxel_region_colour_distance);
+  override_from_env("SCENELAB_SIM_MERGE_ANGLE", params.voxel_merge_angle_deg);  // 0: off
+  override_from_env("SCENELAB_SIM_LEFTOVER_SIZE", params.voxel_leftover_size);  // 0: off
+  override_from_env("SCENELAB_SIM_LAYER_OVERLAP", params.voxel_layer_overlap);  // 0: off
+  override_from_env("SCENELAB_SIM_ABSORB_SCORE", params.voxel_absorb_score);
+  override_from_env("SCENELAB_SIM_REGION_ANGLE", params.voxel_region_angle_deg);
+  override_from_env("SCENELAB_SIM_LOCAL_ANGLE", params.voxel_local_angle_deg);
   for (const char* kind : {"office", "home"})
     for (std::uint64_t seed : seeds) {
       const testing::SimScene sim_scene = testing::capture_sim_scene(kind, seed);
@@ -159,7 +172,8 @@ TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
       // the border points: office 0.976, 0.967, 0.977; home 0.9415, 0.958, 0.921: target 0.95;
       // session 8 office 0.972, 0.966, 0.973, home 0.943, 0.958, 0.924) and UE (<= 0.047);
       // segment counts measured 49-137 (target 30-120; home 1 is above it: 138 before the
-      // segment cap of session 10, 132 in session 13, 137 with the colour split of session 14).
+      // segment cap of session 10, 132 in session 13, 137 with the colour split of session 14, 136
+      // in session 15; office 3 121 in session 15).
       // With the tilt band
       // (SCENELAB_SIM_SPLIT_TILT=8, off by default) more segments: docs/results.md.
       const bool office = std::string(kind) == "office";

@@ -147,11 +147,13 @@ struct SegmentationParams {
   /// points come later and may take a segment below this size again, or take all its points.
   int voxel_min_segment_size = 300;
   /// Absorption of small segments' voxels, first pass: a voxel x joins an adjacent large segment S
-  /// through its settled neighbour t only when |n_S . (x - a_t)| / tau(d) + |colour - colour_t| /
-  /// voxel_colour_distance is below this, a_t being t's anchor (the grown voxel of S that t's chain
-  /// of absorptions started from; t itself when t was grown): x lies on S's plane where S was
-  /// grown and has t's colour. What is left forms clusters, clusters of voxel_min_segment_size
-  /// points become segments, the rest is absorbed (same score, no limit).
+  /// through its settled neighbour t only when |n_S . (x - a_t)| / tau(d) + max(|colour -
+  /// colour_t|, |colour - colour_a_t|) / voxel_colour_distance is below this, a_t being t's
+  /// anchor (the grown voxel of S that t's chain of absorptions started from; t itself when t was
+  /// grown): x lies on S's plane where S was grown and has the colour of t and of a_t (session 15:
+  /// before, of t only, which let a chain drift in colour). What is left forms clusters, clusters
+  /// of voxel_min_segment_size points become segments, the rest is absorbed (same score, no
+  /// limit).
   double voxel_absorb_score = 2.0;
   /// Metres: small clusters that touch no settled voxel take the segment of the nearest settled
   /// voxel within this distance (then keep / drop as small_segment_policy says).
@@ -351,6 +353,17 @@ struct SegmentationParams {
   /// are badly registered to its depth). 16: on the tuning scenes 10 and 13 were worse, 20 no
   /// better (docs/results.md, "Session 14"). >= 0, finite.
   double voxel_colour_split = 16.0;
+  /// Session 15, the colour split's second test, in chroma: when the RGB two-means above finds no
+  /// two colours, the voxels' colours are taken without their brightness, as chroma scaled to a
+  /// mid grey, (c - b) * 138 / (b + 10) for a colour c of brightness b (the mean of R, G, B; 10
+  /// damps the noise of dark colours), and the same two-means, tests and jump are made in these
+  /// coordinates with this distance instead of voxel_colour_split, and with up to 10% of the
+  /// segment's voxels off their side's largest piece (chroma is noisier than RGB). A grey board
+  /// on a cream wall differs by 10 in RGB, less than the light's changes over the wall, but by 7
+  /// in chroma, where shading changes nothing. 5: 4 and 6 gave the same segments on the tuning
+  /// scenes (the scatter and jump tests decide; docs/results.md, "Session 15"). 0 turns it off;
+  /// off too when voxel_colour_split is 0. >= 0, finite.
+  double voxel_colour_split_chroma = 5.0;
   /// Session 10: the segment cap (0: none), after the leftover merge and before the border points
   /// and the slab edges (which only move points and voxels between existing segments, so the
   /// count cannot grow after it). While more than this many segments hold voxels, the join of
