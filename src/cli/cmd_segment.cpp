@@ -185,8 +185,9 @@ const Registration kSegment{
                       "method; default 16; 0: off)");
       cmd->add_option("--colour-split-chroma", o->voxel_colour_split_chroma,
                       "chroma distance (brightness taken out, scaled to a mid grey): the colour "
-                      "split's second test, for two colours that differ in hue rather than "
-                      "brightness (voxels method; default 5; 0: off)");
+                      "split's second test, for two colours that differ in hue or saturation "
+                      "rather than brightness (voxels method; default 5; 0: off, and off with "
+                      "--colour-split 0)");
       cmd->add_option("--up", o->up,
                       "X Y Z: the world's up direction, used by the slab edges only (voxels "
                       "method; default 0 0 1; an upright camera's optical frame: 0 -1 0)")

@@ -358,6 +358,19 @@ double chroma_distance(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return (a / la - b / lb).norm() * 0.5 * (la + lb);
 }
 
+/// Session 15, the colour split's chroma (SegmentationParams::voxel_colour_split_chroma): a colour
+/// c without its brightness b (the mean of R, G, B), c - b, scaled to the brightness of a mid grey:
+/// (c - b) (128 + 10) / (b + 10). The 10 bounds the gain on dark colours (13.8 at black), whose
+/// chroma is mostly noise. A shading factor k changes it by k (b + 10) / (k b + 10): 1.3% for a
+/// cream (b = 171) at k = 1.3, 5% at k = 0.5, more on dark colours. Not chroma_distance's
+/// measure (the angle between two colours as vectors, times their mean length), which the merges
+/// use: a grey and a cream of one brightness are 7.1 apart here and 9.3 there.
+Eigen::Vector3d scaled_chroma(const Eigen::Vector3d& c) {
+  constexpr double kGrey = 128.0, kDarkOffset = 10.0;
+  const double b = c.sum() / 3.0;
+  return (c - Eigen::Vector3d::Constant(b)) * ((kGrey + kDarkOffset) / (b + kDarkOffset));
+}
+
 /// The merge pass's colour limits on two segments' mean colours (voxel_merge_colour_distance,
 /// Euclidean, voxel_merge_chroma_distance and the brightness ratio voxel_merge_colour_ratio; 0
 /// turns each off). The leftover merge and the segment cap use them too.
@@ -1386,8 +1399,9 @@ std::vector<std::uint32_t> merge_leftovers(const Voxels& vx, const std::vector<s
 /// again (kMaxDepth levels). Each side stays apart (`apart`, for the segment cap) from the other
 /// and from whatever the segment was kept apart from. No merge pass runs after it.
 /// Session 15 (voxel_colour_split_chroma): when the RGB two-means fails its distance or scatter
-/// test, the same two-means and tests are made on the voxels' chroma (chroma_of), with
-/// voxel_colour_split_chroma for the distance and kMaxChromaFragmentShare for the fragments.
+/// test, the same two-means and tests are made on the voxels' scaled_chroma, with
+/// voxel_colour_split_chroma for the distance and kMaxChromaFragmentShare for the fragments. (A
+/// segment whose RGB sides pass those two tests but fail a later one is not tried in chroma.)
 void split_colours(const Voxels& vx, const SegmentationParams& params,
                    std::vector<std::int32_t>& label, int& num_ranks, RankPairs& apart) {
   const double min_distance = params.voxel_colour_split;
@@ -1397,13 +1411,6 @@ void split_colours(const Voxels& vx, const SegmentationParams& params,
   constexpr double kMinJump = 0.4;            // the border's mean jump / the means' distance
   constexpr double kMaxFragmentShare = 0.05;  // voxels off their side's largest piece
   constexpr double kMaxChromaFragmentShare = 0.10;  // the same in chroma (noisier)
-  // A colour without its brightness b (the mean of R, G, B): its chroma c - b, scaled to the
-  // brightness of a mid grey, kGrey; kDarkOffset damps the noise of dark colours.
-  constexpr double kGrey = 128.0, kDarkOffset = 10.0;
-  const auto chroma_of = [](const Eigen::Vector3d& c) -> Eigen::Vector3d {
-    const double b = c.sum() / 3.0;
-    return (c - Eigen::Vector3d::Constant(b)) * ((kGrey + kDarkOffset) / (b + kDarkOffset));
-  };
   constexpr std::size_t kMinSideVoxels = 30;
   constexpr int kRounds = 10;  // two-means rounds
   constexpr int kMaxDepth = 2;
@@ -1424,6 +1431,7 @@ void split_colours(const Voxels& vx, const SegmentationParams& params,
   std::vector<std::int32_t> comp;
   std::vector<std::vector<std::uint32_t>> pieces;
   std::vector<std::uint32_t> stack;
+  std::vector<Eigen::Vector3d> colours;  // of the region's voxels, in the two-means' space
   for (std::size_t w = 0; w < work.size(); ++w) {
     if (work[w].voxels.size() < 2 * kMinSideVoxels) continue;
     // (work grows while it is walked: take what is needed.)
@@ -1431,12 +1439,15 @@ void split_colours(const Voxels& vx, const SegmentationParams& params,
     const std::int32_t rank = work[w].rank;
     const int depth = work[w].depth;
     const std::size_t n = region.size();
-    bool in_chroma = false;  // the space of the two-means: RGB, or chroma (chroma_of)
-    const auto colour_at = [&](std::uint32_t v) -> Eigen::Vector3d {
-      const Eigen::Vector3d c = vx.colour[v].cast<double>();
-      return in_chroma ? chroma_of(c) : c;
+    bool in_chroma = false;  // the space of the two-means: RGB, or scaled_chroma
+    const auto take_colours = [&] {
+      colours.resize(n);
+      for (std::size_t i = 0; i < n; ++i) {
+        const Eigen::Vector3d c = vx.colour[region[i]].cast<double>();
+        colours[i] = in_chroma ? scaled_chroma(c) : c;
+      }
     };
-    const auto colour_of = [&](std::size_t i) { return colour_at(region[i]); };
+    const auto colour_of = [&](std::size_t i) -> const Eigen::Vector3d& { return colours[i]; };
     const auto weight_of = [&](std::size_t i) { return static_cast<double>(vx.count[region[i]]); };
     Eigen::Vector3d mu[2] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
     double mass[2] = {0.0, 0.0};
@@ -1499,10 +1510,11 @@ void split_colours(const Voxels& vx, const SegmentationParams& params,
       }
       return split;
     };
-    in_chroma = false;
+    take_colours();
     bool split = two_colours(min_distance);
     if (!split && min_chroma > 0.0) {
       in_chroma = true;
+      take_colours();
       split = two_colours(min_chroma);
     }
     for (std::size_t i = 0; i < n; ++i) local[region[i]] = static_cast<std::int32_t>(i);
@@ -1546,7 +1558,7 @@ void split_colours(const Voxels& vx, const SegmentationParams& params,
         for (std::uint32_t k = vx.nb_begin[v]; k < vx.nb_begin[v + 1]; ++k) {
           const std::int32_t j = local[vx.nb[k]];
           if (j < 0 || side[static_cast<std::size_t>(j)] != 1) continue;
-          jump += (colour_at(vx.nb[k]) - colour_at(v)).dot(u);
+          jump += (colour_of(static_cast<std::size_t>(j)) - colour_of(i)).dot(u);
           ++pairs;
         }
       }

@@ -862,13 +862,14 @@ TEST(VoxelColourSplitChroma, CutsTwoHuesOfOneBrightnessAtASharpEdge) {
 }
 
 TEST(VoxelColourSplitChroma, LeavesOneHueInLightAndShadeWhole) {
-  // The cream shaded by 30% across the floor: 50 apart in RGB from end to end, but its chroma
-  // scaled to a mid grey changes by under 1%. Neither test cuts it, nor an edge between the cream
-  // and its own shade 5% darker (15 apart in RGB, 0.1 in chroma).
+  // The cream shaded by 30% across the floor: 89 apart in RGB from end to end, but its scaled
+  // chroma changes by 1.3% (k (b + 10) / (k b + 10) at k = 1.3). Neither test cuts it, nor an edge
+  // between the cream and its own shade 5% darker, (168, 163, 156): 15.0 apart in RGB, below the
+  // RGB test's 16, and 0.35 in chroma. An RGB test at 5 would cut that edge.
   EXPECT_EQ(chroma_split(testing::two_tone_floor(kCream, kCream, 1.3f), 5.0).num_segments, 1);
-  EXPECT_EQ(
-      chroma_split(testing::two_tone_floor(kCream, 0.95f * kCream, 1.0f, 0.0f), 5.0).num_segments,
-      1);
+  const Scene shade = testing::two_tone_floor(kCream, 0.95f * kCream, 1.0f, 0.0f);
+  EXPECT_EQ(chroma_split(shade, 5.0).num_segments, 1);
+  EXPECT_EQ(chroma_split(shade, 0.0, 5.0).num_segments, 2);
 }
 
 }  // namespace

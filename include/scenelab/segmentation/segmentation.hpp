@@ -354,15 +354,17 @@ struct SegmentationParams {
   /// better (docs/results.md, "Session 14"). >= 0, finite.
   double voxel_colour_split = 16.0;
   /// Session 15, the colour split's second test, in chroma: when the RGB two-means above finds no
-  /// two colours, the voxels' colours are taken without their brightness, as chroma scaled to a
-  /// mid grey, (c - b) * 138 / (b + 10) for a colour c of brightness b (the mean of R, G, B; 10
-  /// damps the noise of dark colours), and the same two-means, tests and jump are made in these
-  /// coordinates with this distance instead of voxel_colour_split, and with up to 10% of the
-  /// segment's voxels off their side's largest piece (chroma is noisier than RGB). A grey board
-  /// on a cream wall differs by 10 in RGB, less than the light's changes over the wall, but by 7
-  /// in chroma, where shading changes nothing. 5: 4 and 6 gave the same segments on the tuning
-  /// scenes (the scatter and jump tests decide; docs/results.md, "Session 15"). 0 turns it off;
-  /// off too when voxel_colour_split is 0. >= 0, finite.
+  /// two colours (distance or scatter), the voxels' colours are taken without their brightness,
+  /// as chroma scaled to a mid grey, (c - b) * 138 / (b + 10) for a colour c of brightness b (the
+  /// mean of R, G, B; the 10 bounds the gain on dark colours), and the same two-means, tests and
+  /// jump are made in these coordinates with this distance instead of voxel_colour_split, and with
+  /// up to 10% of the segment's voxels off their side's largest piece (chroma is noisier than
+  /// RGB). A grey board on a cream wall differs by 10 in RGB, less than the light's changes over
+  /// the wall, but by 7 in chroma, which shading by a factor k changes only by k (b + 10) / (k b +
+  /// 10) (1.3% for the cream at k = 1.3; more on dark colours, where a sharp shadow's edge can be
+  /// cut). 5: 4 and 6 gave the same segments on the tuning scenes (the scatter and jump tests
+  /// decide; docs/results.md, "Session 15"). 0 turns it off; off too when voxel_colour_split is 0.
+  /// >= 0, finite.
   double voxel_colour_split_chroma = 5.0;
   /// Session 10: the segment cap (0: none), after the leftover merge and before the border points
   /// and the slab edges (which only move points and voxels between existing segments, so the
