@@ -705,13 +705,34 @@ TEST(VoxelSlabBand, BadParameter) {
 
 const Eigen::Vector3f kGrey(120, 120, 120), kLightGrey(138, 138, 138);  // 31 apart
 
-/// The segmentation of `s` with the colour split at `split` (0: off), checked for coverage.
-Segmentation colour_split(const Scene& s, double split) {
+/// The segmentation of `s` with the colour split at `split` and its chroma test at `chroma` (0:
+/// off), checked for coverage.
+Segmentation colour_split(const Scene& s, double split,
+                          double chroma = SegmentationParams{}.voxel_colour_split_chroma) {
   SegmentationParams prm = SegmentationParams::fused_scene();
   prm.voxel_colour_split = split;
+  prm.voxel_colour_split_chroma = chroma;
   Segmentation seg = segment_scene(s, prm);
   check_coverage(s, seg);
   return seg;
+}
+
+/// The points of a two-tone floor off their side of a cut at y = edge: those below it not in the
+/// first point's segment, and those above it not in the last point's.
+int off_the_cut(const Scene& s, const Segmentation& seg, float edge) {
+  int wrong = 0;
+  for (std::size_t p = 0; p < s.size(); ++p)
+    wrong += seg.segment[p] != seg.segment[s.xyz[p].y() < edge ? 0 : s.size() - 1];
+  return wrong;
+}
+
+/// A two-tone floor with a sharp edge at y = 0.36: one segment in `off`, two in `on`, cut within
+/// a voxel of the edge.
+void expect_cut_at_the_edge(const Scene& s, const Segmentation& off, const Segmentation& on) {
+  ASSERT_EQ(off.num_segments, 1);
+  ASSERT_EQ(on.num_segments, 2);
+  ASSERT_NE(on.segment[0], on.segment[s.size() - 1]);
+  EXPECT_LT(off_the_cut(s, on, 0.36f), 240 * 3);
 }
 
 TEST(VoxelColourSplit, CutsTwoFlushColoursThatMeetAtASharpEdge) {
@@ -719,15 +740,8 @@ TEST(VoxelColourSplit, CutsTwoFlushColoursThatMeetAtASharpEdge) {
   // merge pass joins the two (within 45, no chroma, brightness ratio 1.14): one segment. The
   // colour split cuts it again along the edge.
   const Scene s = testing::two_tone_floor(kGrey, kLightGrey, 1.0f, 0.0f);
-  ASSERT_EQ(colour_split(s, 0.0).num_segments, 1);
-  const Segmentation on = colour_split(s, SegmentationParams{}.voxel_colour_split);
-  ASSERT_EQ(on.num_segments, 2);
-  const std::int32_t near = on.segment[0], far = on.segment[s.size() - 1];
-  ASSERT_NE(near, far);
-  int wrong = 0;
-  for (std::size_t p = 0; p < s.size(); ++p)
-    wrong += on.segment[p] != (s.xyz[p].y() < 0.36f ? near : far);
-  EXPECT_LT(wrong, 240 * 3);  // within a voxel of the edge
+  expect_cut_at_the_edge(s, colour_split(s, 0.0),
+                         colour_split(s, SegmentationParams{}.voxel_colour_split));
   // Not when the limit is above the two colours' distance.
   EXPECT_EQ(colour_split(s, 40.0).num_segments, 1);
   // The same with the edge blended over one voxel (a row of mixed voxels, as at the edges of
@@ -736,11 +750,7 @@ TEST(VoxelColourSplit, CutsTwoFlushColoursThatMeetAtASharpEdge) {
   ASSERT_EQ(colour_split(mixed, 0.0).num_segments, 1);
   const Segmentation cut = colour_split(mixed, 16.0);
   ASSERT_EQ(cut.num_segments, 2);
-  wrong = 0;
-  for (std::size_t p = 0; p < mixed.size(); ++p)
-    wrong += cut.segment[p] !=
-             (mixed.xyz[p].y() < 0.3675f ? cut.segment[0] : cut.segment[mixed.size() - 1]);
-  EXPECT_LT(wrong, 240 * 6);
+  EXPECT_LT(off_the_cut(mixed, cut, 0.3675f), 240 * 6);
 }
 
 TEST(VoxelColourSplit, CutsEachSideOnceMore) {
@@ -833,29 +843,18 @@ TEST(VoxelColourSplit, BadParameter) {
 // board on its wall.
 const Eigen::Vector3f kBoardGrey(171, 171, 171), kCream(177, 172, 164);
 
-/// The segmentation of `s` with the colour split at 16 and its chroma test at `chroma` (0: off).
+/// The segmentation of `s` with the colour split at 16 (or `split`) and its chroma test at
+/// `chroma` (0: off).
 Segmentation chroma_split(const Scene& s, double chroma, double split = 16.0) {
-  SegmentationParams prm = SegmentationParams::fused_scene();
-  prm.voxel_colour_split = split;
-  prm.voxel_colour_split_chroma = chroma;
-  Segmentation seg = segment_scene(s, prm);
-  check_coverage(s, seg);
-  return seg;
+  return colour_split(s, split, chroma);
 }
 
 TEST(VoxelColourSplitChroma, CutsTwoHuesOfOneBrightnessAtASharpEdge) {
   // The growth joins the two (9.3 per step, below its 20): one segment, which the RGB test leaves
   // whole. The chroma test cuts it along the edge.
   const Scene s = testing::two_tone_floor(kBoardGrey, kCream, 1.0f, 0.0f);
-  ASSERT_EQ(chroma_split(s, 0.0).num_segments, 1);
-  const Segmentation on = chroma_split(s, SegmentationParams{}.voxel_colour_split_chroma);
-  ASSERT_EQ(on.num_segments, 2);
-  const std::int32_t near = on.segment[0], far = on.segment[s.size() - 1];
-  ASSERT_NE(near, far);
-  int wrong = 0;
-  for (std::size_t p = 0; p < s.size(); ++p)
-    wrong += on.segment[p] != (s.xyz[p].y() < 0.36f ? near : far);
-  EXPECT_LT(wrong, 240 * 3);  // within a voxel of the edge
+  expect_cut_at_the_edge(s, chroma_split(s, 0.0),
+                         chroma_split(s, SegmentationParams{}.voxel_colour_split_chroma));
   // Not above the two hues' distance, and not when the colour split is off.
   EXPECT_EQ(chroma_split(s, 8.0).num_segments, 1);
   EXPECT_EQ(chroma_split(s, 5.0, 0.0).num_segments, 1);
