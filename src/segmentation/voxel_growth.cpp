@@ -2194,8 +2194,12 @@ std::vector<std::uint32_t> move_slab_edges(const Voxels& vx, const SegmentationP
         if (in_profile(c)) start.push_back(c);
       const int profile_hops = static_cast<int>(std::ceil(profile_depth / vs - 1e-9)) + 3;
       std::vector<Eigen::Vector2d> profile;  // (height, offset), the crease's voxels left out
+      // (Voxels further than voxel_slab_band_outlier off R's plane near the crease are on no
+      // two-level face: left out.)
+      const double outlier = params.voxel_slab_band_outlier;
       for (std::uint32_t c : search(start, r, profile_hops, in_profile))
-        if (height(c) <= -vs) profile.emplace_back(height(c), offset(c));
+        if (height(c) <= -vs && !(outlier > 0.0 && std::abs(offset(c)) > outlier))
+          profile.emplace_back(height(c), offset(c));
       step = find_step_band(profile, w, band, vs);
     }
     // With a step, R's voxels above it join T, and those within a voxel of it when their offset

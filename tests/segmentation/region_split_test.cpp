@@ -699,6 +699,8 @@ TEST(VoxelSlabBand, NotUnderTheMinimumStepOrAboveTheDepthRule) {
 
 TEST(VoxelSlabBand, BadParameter) {
   expect_rejected(slab(), &SegmentationParams::voxel_slab_band, {-0.01, 0.5});
+  expect_rejected(slab(), &SegmentationParams::voxel_slab_band_outlier,
+                  {-0.01, std::numeric_limits<double>::infinity()});
 }
 
 // ---- the colour split (SegmentationParams::voxel_colour_split, session 14) ---------------------

@@ -95,10 +95,11 @@ TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
   override_from_env("SCENELAB_SIM_REGION_STEP", params.voxel_merge_region_step);   // metres
   override_from_env("SCENELAB_SIM_SPLIT_STEP", params.voxel_split_step);           // metres, 0: off
   override_from_env("SCENELAB_SIM_SPLIT_CUT", params.voxel_split_cut_smoothness);  // weight, 0: off
-  override_from_env("SCENELAB_SIM_SPLIT_TILT", params.voxel_split_tilt_deg);    // degrees, 0: off
-  override_from_env("SCENELAB_SIM_SLAB_EDGE", params.voxel_slab_edge);          // metres, 0: off
-  override_from_env("SCENELAB_SIM_SLAB_BAND", params.voxel_slab_band);          // metres, 0: off
-  override_from_env("SCENELAB_SIM_BORDER_POINTS", params.voxel_border_points);  // 0: off
+  override_from_env("SCENELAB_SIM_SPLIT_TILT", params.voxel_split_tilt_deg);  // degrees, 0: off
+  override_from_env("SCENELAB_SIM_SLAB_EDGE", params.voxel_slab_edge);        // metres, 0: off
+  override_from_env("SCENELAB_SIM_SLAB_BAND", params.voxel_slab_band);        // metres, 0: off
+  override_from_env("SCENELAB_SIM_SLAB_BAND_OUTLIER", params.voxel_slab_band_outlier);  // 0: off
+  override_from_env("SCENELAB_SIM_BORDER_POINTS", params.voxel_border_points);          // 0: off
   override_from_env("SCENELAB_SIM_BORDER_COLOUR", params.voxel_border_colour_weight);
   override_from_env("SCENELAB_SIM_BORDER_KEEP", params.voxel_border_keep);
   override_from_env("SCENELAB_SIM_LEFTOVER_GAP", params.voxel_leftover_gap);           // metres
@@ -190,6 +191,26 @@ TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
     EXPECT_GE(sum_pure / scenes, 0.951);  // measured 0.9567 (session 9; session 8: 0.9563)
     EXPECT_GE(pooled_pure / pooled_points, 0.951);  // measured 0.9568 (target 0.95)
   }
+}
+
+TEST(SlowSimulatedQuality, StepBandsLeaveOutVoxelsOffTheFace) {
+  // Home 6 (sim/ seed 6): its sofa's seat cushion fronts stand about 8 mm proud of the frame's
+  // front below them, and a row of voxels just under the seat's crease lies 6.8 cm behind the
+  // front on average. With them in the stepped band's profile the fit finds no step (2 mm, t 2),
+  // and the cushion fronts stay in the frame's segment (77,769 points, 20% cushion):
+  // voxel_slab_band_outlier leaves them out (measured 0.9199 against 0.8585).
+  const testing::SimScene sim_scene = testing::capture_sim_scene("home", 6);
+  const std::vector<std::int32_t> truth = testing::sim_parts(sim_scene.room, sim_scene.scene);
+  SegmentationParams prm;
+  const auto pure = [&] {
+    return evaluate_segmentation(truth, segment_scene(sim_scene.scene, prm).segment)
+        .pure_point_fraction;
+  };
+  const double with = pure();
+  prm.voxel_slab_band_outlier = 0.0;
+  const double without = pure();
+  EXPECT_GE(with, without + 0.04);
+  EXPECT_GE(with, 0.91);
 }
 
 }  // namespace

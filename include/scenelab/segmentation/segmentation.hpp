@@ -309,6 +309,15 @@ struct SegmentationParams {
   /// most 12 cm, and 0.20 m was worse there (docs/segmentation.md, step 6; docs/results.md,
   /// "Session 13"). In [0, 0.5).
   double voxel_slab_band = 0.15;
+  /// Session 15, metres (0 turns it off): the stepped bands' profile leaves out R's voxels whose
+  /// offset from R's plane near the crease (fitted to the border voxels, the upper level) is more
+  /// than this either way. A two-level face's levels are at most 2 cm apart, so such voxels are
+  /// not on it, and in a least-squares fit a few hundred of them can hide its step: in home 6
+  /// (sim/ seed 6) a row of 461 voxels just under the seat's crease lies 6.8 cm behind its sofa
+  /// front on average, which moved the best fit to a 2 mm step with a t statistic of 2 where the
+  /// seat cushion's front stands about 8 mm proud of the frame. 0.03: home 6 0.8585 -> 0.9199;
+  /// neutral on the tuning scenes (docs/results.md, "Session 15"). >= 0, finite.
+  double voxel_slab_band_outlier = 0.03;
   /// Session 9: border points, after the leftover merge and before the slab edges. Segments are
   /// made of whole voxels, so a voxel that straddles a crease or a colour edge gives all its
   /// points to one side. With this on, each point of a voxel that has a neighbour of another
