@@ -2044,7 +2044,9 @@ std::optional<StepBand> find_step_band(const std::vector<Eigen::Vector2d>& profi
 /// when find_step_band finds a step in it, R's voxels above the step (within a voxel of it: those
 /// whose offset lies nearer the upper level) in those columns are claimed instead, reached from the
 /// border through such voxels within ceil(depth / voxel_size + 1.5) + 1 layers, and such claims
-/// are exempt from the kMaxOfSide rule (R goes on below the step: it is no narrow face).
+/// are exempt from the kMaxOfSide rule (R goes on below the step: it is no narrow face). The
+/// profile leaves out R's voxels more than voxel_slab_band_outlier off R's local plane (session 15:
+/// they are on no two-level face).
 std::vector<std::uint32_t> move_slab_edges(const Voxels& vx, const SegmentationParams& params,
                                            const Eigen::Vector3f& origin,
                                            std::vector<std::int32_t>& label, int num_ranks) {

@@ -19,6 +19,7 @@
 // SCENELAB_SIM_COLOUR_RATIO=<ratio> and SCENELAB_SIM_MERGE_COLOUR_RATIO=<ratio> (0: off) with the
 // brightness ratio tests; SCENELAB_SIM_COLOUR_SPLIT=<distance> (0: off) with voxel_colour_split,
 // SCENELAB_SIM_COLOUR_SPLIT_CHROMA=<distance> (0: off) with voxel_colour_split_chroma,
+// SCENELAB_SIM_SLAB_BAND_OUTLIER=<metres> (0: off) with voxel_slab_band_outlier,
 // SCENELAB_SIM_MERGE_ANGLE, SCENELAB_SIM_REGION_ANGLE and SCENELAB_SIM_LOCAL_ANGLE=<degrees> with
 // voxel_merge_angle_deg (0: no merge pass), voxel_region_angle_deg and voxel_local_angle_deg,
 // SCENELAB_SIM_LEFTOVER_SIZE=<points> (0: off), SCENELAB_SIM_LAYER_OVERLAP=<share> (0: off) and
@@ -194,11 +195,12 @@ TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
 }
 
 TEST(SlowSimulatedQuality, StepBandsLeaveOutVoxelsOffTheFace) {
-  // Home 6 (sim/ seed 6): its sofa's seat cushion fronts stand about 8 mm proud of the frame's
-  // front below them, and a row of voxels just under the seat's crease lies 6.8 cm behind the
-  // front on average. With them in the stepped band's profile the fit finds no step (2 mm, t 2),
-  // and the cushion fronts stay in the frame's segment (77,769 points, 20% cushion):
-  // voxel_slab_band_outlier leaves them out (measured 0.9199 against 0.8585).
+  // Home 6 (sim/ seed 6): its sofa's seat cushion fronts stand 6-8 mm proud of the frame's front
+  // below them, and a row of voxels just under the seat's crease lies 6.8 cm behind the front on
+  // average. With them in the stepped band's profile the best fit is a step 5.4 cm the wrong way
+  // (refused), and the cushion fronts stay in the frame's segment (77,769 points, 20% of them
+  // the cushions', sofaBase): voxel_slab_band_outlier leaves them out, and the fit finds the step
+  // (6.2 mm, t 8.9; pure share measured 0.9199 against 0.8585).
   const testing::SimScene sim_scene = testing::capture_sim_scene("home", 6);
   const std::vector<std::int32_t> truth = testing::sim_parts(sim_scene.room, sim_scene.scene);
   SegmentationParams prm;

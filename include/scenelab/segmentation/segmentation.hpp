@@ -310,12 +310,14 @@ struct SegmentationParams {
   /// "Session 13"). In [0, 0.5).
   double voxel_slab_band = 0.15;
   /// Session 15, metres (0 turns it off): the stepped bands' profile leaves out R's voxels whose
-  /// offset from R's plane near the crease (fitted to the border voxels, the upper level) is more
-  /// than this either way. A two-level face's levels are at most 2 cm apart, so such voxels are
-  /// not on it, and in a least-squares fit a few hundred of them can hide its step: in home 6
-  /// (sim/ seed 6) a row of 461 voxels just under the seat's crease lies 6.8 cm behind its sofa
-  /// front on average, which moved the best fit to a 2 mm step with a t statistic of 2 where the
-  /// seat cushion's front stands about 8 mm proud of the frame. 0.03: home 6 0.8585 -> 0.9199;
+  /// offset from R's plane near the crease (fitted to R's voxels within 4 layers of the border,
+  /// about 6 cm: mostly the upper level) is more than this either way. A two-level face's levels
+  /// are at most 2 cm apart, so such voxels are not on it (a face leaning against that plane by
+  /// more than about 8 degrees would also lose its deepest voxels), and in a least-squares fit a
+  /// few hundred of them can hide its step: in home 6 (sim/ seed 6) a row of 461 voxels just under
+  /// the seat's crease lies 6.8 cm behind its sofa front on average, which made the best fit a
+  /// step 5.4 cm the wrong way at 3 cm (refused) where the seat cushion's front stands 6-8 mm
+  /// proud of the frame (fitted at 6.2 mm, t 8.9, without them). 0.03: home 6 0.8585 -> 0.9199;
   /// neutral on the tuning scenes (docs/results.md, "Session 15"). >= 0, finite.
   double voxel_slab_band_outlier = 0.03;
   /// Session 9: border points, after the leftover merge and before the slab edges. Segments are
