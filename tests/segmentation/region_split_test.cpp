@@ -845,21 +845,15 @@ TEST(VoxelColourSplit, BadParameter) {
 // board on its wall.
 const Eigen::Vector3f kBoardGrey(171, 171, 171), kCream(177, 172, 164);
 
-/// The segmentation of `s` with the colour split at 16 (or `split`) and its chroma test at
-/// `chroma` (0: off).
-Segmentation chroma_split(const Scene& s, double chroma, double split = 16.0) {
-  return colour_split(s, split, chroma);
-}
-
 TEST(VoxelColourSplitChroma, CutsTwoHuesOfOneBrightnessAtASharpEdge) {
   // The growth joins the two (9.3 per step, below its 20): one segment, which the RGB test leaves
   // whole. The chroma test cuts it along the edge.
   const Scene s = testing::two_tone_floor(kBoardGrey, kCream, 1.0f, 0.0f);
-  expect_cut_at_the_edge(s, chroma_split(s, 0.0),
-                         chroma_split(s, SegmentationParams{}.voxel_colour_split_chroma));
+  expect_cut_at_the_edge(s, colour_split(s, 16.0, 0.0),
+                         colour_split(s, 16.0, SegmentationParams{}.voxel_colour_split_chroma));
   // Not above the two hues' distance, and not when the colour split is off.
-  EXPECT_EQ(chroma_split(s, 8.0).num_segments, 1);
-  EXPECT_EQ(chroma_split(s, 5.0, 0.0).num_segments, 1);
+  EXPECT_EQ(colour_split(s, 16.0, 8.0).num_segments, 1);
+  EXPECT_EQ(colour_split(s, 0.0, 5.0).num_segments, 1);
 }
 
 TEST(VoxelColourSplitChroma, LeavesOneHueInLightAndShadeWhole) {
@@ -867,10 +861,10 @@ TEST(VoxelColourSplitChroma, LeavesOneHueInLightAndShadeWhole) {
   // chroma changes by 1.3% (k (b + 10) / (k b + 10) at k = 1.3). Neither test cuts it, nor an edge
   // between the cream and its own shade 5% darker, (168, 163, 156): 15.0 apart in RGB, below the
   // RGB test's 16, and 0.35 in chroma. An RGB test at 5 would cut that edge.
-  EXPECT_EQ(chroma_split(testing::two_tone_floor(kCream, kCream, 1.3f), 5.0).num_segments, 1);
+  EXPECT_EQ(colour_split(testing::two_tone_floor(kCream, kCream, 1.3f), 16.0, 5.0).num_segments, 1);
   const Scene shade = testing::two_tone_floor(kCream, 0.95f * kCream, 1.0f, 0.0f);
-  EXPECT_EQ(chroma_split(shade, 5.0).num_segments, 1);
-  EXPECT_EQ(chroma_split(shade, 0.0, 5.0).num_segments, 2);
+  EXPECT_EQ(colour_split(shade, 16.0, 5.0).num_segments, 1);
+  EXPECT_EQ(colour_split(shade, 5.0, 0.0).num_segments, 2);
 }
 
 }  // namespace
