@@ -194,6 +194,27 @@ BENCHMARK(BM_Scenelab_SimHome_NoSlabBand)
     ->UseRealTime()
     ->Iterations(3);
 
+// Session 16: the cost of the crease split (voxel_split_crease_deg = 0: off), on the 1M-point room
+// and on the home of BM_Scenelab_SimHome.
+void BM_Scenelab_FusedRoom1M_NoCrease(benchmark::State& state) {
+  SegmentationParams p;
+  p.voxel_split_crease_deg = 0.0;
+  run_scenelab(state, fused_room_1m(), p);
+}
+void BM_Scenelab_SimHome_NoCrease(benchmark::State& state) {
+  SegmentationParams p;
+  p.voxel_split_crease_deg = 0.0;
+  run_scenelab(state, sim_home(), p);
+}
+BENCHMARK(BM_Scenelab_FusedRoom1M_NoCrease)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(3);
+BENCHMARK(BM_Scenelab_SimHome_NoCrease)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(3);
+
 // Session 14: the cost of the colour split (voxel_colour_split = 0: off), on the office of
 // BM_Scenelab_SimOffice.
 void BM_Scenelab_SimOffice_NoColourSplit(benchmark::State& state) {

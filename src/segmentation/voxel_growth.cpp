@@ -573,7 +573,8 @@ bool cut_partition(const Voxels& vx, const std::vector<std::uint32_t>& region,
 
 /// Session 6: splits grown regions made of two parallel surfaces (SegmentationParams::
 /// voxel_split_step; docs/segmentation.md, "The voxel method", step 2b), and (session 7,
-/// voxel_split_tilt_deg) a narrow band of crease-tilted normals off a flat region. Relabels the
+/// voxel_split_tilt_deg) a narrow band of crease-tilted normals off a flat region, and (session
+/// 16, voxel_split_crease_deg) two faces that meet at a shallow crease. Relabels the
 /// voxels of every split region by connected components of its two sides (new ranks after
 /// num_ranks) and returns the pairs of adjacent components from opposite sides, which the merge
 /// passes keep apart.
@@ -603,6 +604,19 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params, cons
   // rest of the region (a band about 3 voxels wide or less).
   constexpr double kMinBandTouchingShare = 0.33;
   constexpr double kTile = 0.15, kMinTileVoxels = 8.0;
+  // The crease partition: at most kMaxCreasePieces pieces per side (one face may show in several
+  // places: a sofa's frame above each back cushion and beside them); each side's normals do not
+  // drift away from the crease (a curved surface's do) by more than kMaxCreaseTrend of the two
+  // sides' difference, on the sides wide enough to tell, of which there must be one; the cut
+  // between the two 1-D three-class levels whose sides differ most in normal (kCreaseGrid
+  // candidate cuts).
+  constexpr int kMaxCreasePieces = 3;
+  constexpr double kMaxCreaseTrend = 0.3;
+  constexpr std::size_t kCreaseGrid = 64;
+  // ... and the smaller side is a face of its own, off the larger side's plane: its voxels lie on
+  // average at least kMinCreaseOffsetPerTau tau(d) from it (a band of normals blurred by a crease
+  // next to the region lies on it: 0.03-0.13 tau on the tests' slabs).
+  constexpr double kMinCreaseOffsetPerTau = 0.5;
   const double cos_parallel = std::cos(kParallelDeg * M_PI / 180);
   const std::int64_t min_side_points = params.voxel_min_segment_size;
   // Voxels of each rank, in voxel order.
@@ -648,11 +662,15 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params, cons
     std::vector<std::int32_t> comp;
     std::vector<std::vector<std::uint32_t>> comp_voxels;
   };
-  // use_cut: the step-following partition (voxel_split_cut_smoothness) instead of the two-means
-  // one; it is tried only on regions whose two-means partition the guards refuse (test_region).
-  // tilt: the normal-tilt partition (voxel_split_tilt_deg), tried last.
-  auto analyse = [&](const std::vector<std::uint32_t>& region, Scratch& sc, bool use_cut,
-                     bool tilt) {
+  // step: the two-means partition of the offsets along the region's normal; cut: the
+  // step-following partition (voxel_split_cut_smoothness), tried on regions whose two-means
+  // partition the guards refuse (test_region); tilt: the normal-tilt band (voxel_split_tilt_deg);
+  // crease: two faces at a shallow crease (voxel_split_crease_deg), tried last.
+  enum class Partition { step, cut, tilt, crease };
+  auto analyse = [&](const std::vector<std::uint32_t>& region, Scratch& sc, Partition mode) {
+    const bool use_cut = mode == Partition::cut;
+    const bool crease = mode == Partition::crease;
+    const bool tilt = mode == Partition::tilt;
     Decision out;
     auto& local = sc.local;
     auto& xs = sc.xs;
@@ -703,7 +721,7 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params, cons
     f.mean /= static_cast<double>(n);
     smooth.resize(n);
     for (std::size_t i = 0; i < n; ++i) smooth[i] = f.normal.dot(xs[i] - f.mean);
-    if (tilt) {
+    if (tilt || crease) {
       // The voxel normals smoothed like the centroids (two passes over the region's
       // 26-neighbourhood), their components in the region's tangent plane, and each voxel's tilt
       // along the principal direction of these components.
@@ -756,6 +774,46 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params, cons
         cut = k;
       }
     }
+    if (crease && n >= 3 * kMinSideVoxels) {
+      // Two creases' worth of levels: a sofa's back cushions recline by different angles, so the
+      // two-means of the tilt may part one cushion from the other and the frame. The three-class
+      // two-means (the cuts k1 < k2, on a grid of quantiles, maximising the sum of n_c mean_c^2),
+      // then the one of its two cuts whose sides' mean voxel normals are further apart.
+      std::vector<double> prefix_t(n + 1, 0.0);
+      std::vector<Eigen::Vector3d> prefix_n(n + 1, Eigen::Vector3d::Zero());
+      for (std::size_t k = 0; k < n; ++k) {
+        prefix_t[k + 1] = prefix_t[k] + smooth[order[k]];
+        prefix_n[k + 1] = prefix_n[k] + vx.normal[region[order[k]]].cast<double>();
+      }
+      std::vector<std::size_t> grid;
+      for (std::size_t g = 1; g < kCreaseGrid; ++g) {
+        const std::size_t k = n * g / kCreaseGrid;
+        if (k >= kMinSideVoxels && n - k >= kMinSideVoxels) grid.push_back(k);
+      }
+      double best3 = -1.0;
+      std::size_t k1 = 0, k2 = 0;
+      for (std::size_t a = 0; a < grid.size(); ++a)
+        for (std::size_t b = a + 1; b < grid.size(); ++b) {
+          if (grid[b] - grid[a] < kMinSideVoxels) continue;
+          const double s1 = prefix_t[grid[a]], s2 = prefix_t[grid[b]] - prefix_t[grid[a]],
+                       s3 = prefix_t[n] - prefix_t[grid[b]];
+          const double score = s1 * s1 / static_cast<double>(grid[a]) +
+                               s2 * s2 / static_cast<double>(grid[b] - grid[a]) +
+                               s3 * s3 / static_cast<double>(n - grid[b]);
+          if (score > best3) {
+            best3 = score;
+            k1 = grid[a];
+            k2 = grid[b];
+          }
+        }
+      if (best3 > 0.0) {
+        const auto cos_at = [&](std::size_t k) {
+          const Eigen::Vector3d na = prefix_n[k], nb = prefix_n[n] - prefix_n[k];
+          return na.norm() > 0.0 && nb.norm() > 0.0 ? na.normalized().dot(nb.normalized()) : 1.0;
+        };
+        cut = cos_at(k1) < cos_at(k2) ? k1 : k2;
+      }
+    }
     bool split = cut > 0;
     side.assign(n, 0);
     for (std::size_t k = cut; k < n; ++k) side[order[k]] = 1;
@@ -763,7 +821,7 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params, cons
     // two-means cut: the normal is the smallest eigenvector of the pooled within-side scatter,
     // each voxel goes to the nearer plane; at most kPlaneRounds rounds (a tilt of the region, from
     // the sensor's distortion, would otherwise move the cut away from the step).
-    for (int round = 0; split && !tilt && round < kPlaneRounds; ++round) {
+    for (int round = 0; split && !tilt && !crease && round < kPlaneRounds; ++round) {
       Eigen::Vector3d mean[2] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
       double m[2] = {0.0, 0.0};
       for (std::size_t i = 0; i < n; ++i) {
@@ -808,6 +866,12 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params, cons
     double gap = 0.0, bandm = 0.0;
     int pairs = 0;
     split = split && points[0] >= min_side_points && points[1] >= min_side_points;
+    // The crease's sides: mean voxel normals at least voxel_split_crease_deg apart (tested first:
+    // it refuses most regions).
+    if (split && crease)
+      split = sides[0].nsum.norm() > 0.0 && sides[1].nsum.norm() > 0.0 &&
+              sides[0].nsum.normalized().dot(sides[1].nsum.normalized()) <=
+                  std::cos(params.voxel_split_crease_deg * M_PI / 180);
     // Connected components of each side within the region. A split that leaves several pieces
     // per side or many small fragments cuts noise (terraces of the disparity quantization,
     // interleaved layers), not two surfaces: exactly one component of at least kMinSideVoxels
@@ -824,9 +888,88 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params, cons
           fragments += static_cast<double>(cv.size());
       }
       fragments /= static_cast<double>(n);
-      split = pieces[0] == 1 && pieces[1] == 1 && fragments <= kMaxFragmentShare;
+      const int max_pieces = crease ? kMaxCreasePieces : 1;
+      split = pieces[0] >= 1 && pieces[1] >= 1 && pieces[0] <= max_pieces &&
+              pieces[1] <= max_pieces && fragments <= kMaxFragmentShare;
     }
-    if (split) {
+    if (split && crease) {
+      // Hops from the border within each side, and each side's voxels touching the other.
+      hop.assign(n, -1);
+      stack.clear();
+      double touching[2] = {0.0, 0.0};
+      for (std::size_t i = 0; i < n; ++i) {
+        const std::uint32_t v = region[i];
+        for (std::uint32_t k = vx.nb_begin[v]; k < vx.nb_begin[v + 1]; ++k) {
+          const std::int32_t j = local[vx.nb[k]];
+          if (j >= 0 && side[static_cast<std::size_t>(j)] != side[i]) {
+            hop[i] = 0;
+            touching[side[i]] += 1.0;
+            stack.push_back(static_cast<std::uint32_t>(i));
+            break;
+          }
+        }
+      }
+      for (std::size_t head = 0; head < stack.size(); ++head) {
+        const std::uint32_t u = stack[head];
+        const std::uint32_t v = region[u];
+        for (std::uint32_t k = vx.nb_begin[v]; k < vx.nb_begin[v + 1]; ++k) {
+          const std::int32_t j = local[vx.nb[k]];
+          if (j < 0 || hop[static_cast<std::size_t>(j)] >= 0 ||
+              side[static_cast<std::size_t>(j)] != side[u])
+            continue;
+          hop[static_cast<std::size_t>(j)] = hop[u] + 1;
+          stack.push_back(static_cast<std::uint32_t>(j));
+        }
+      }
+      // A crease, not a curve: beyond the normals' support from the border (blur hops), each
+      // side's tilt stays at its level. On a curved surface it keeps drifting away from the
+      // other side's: the mean tilt more than 2 blur hops out differs from that at blur to
+      // 2 blur hops by more than kMaxCreaseTrend of the two sides' mean tilts' difference
+      // (0.2-0.5 measured on cylinders of radius 0.7-2 m; at most 0.17 on the simulated scenes'
+      // creases between parts). Sides too narrow to have kMinSideVoxels voxels in both bands are
+      // not tested; one side at least must be.
+      double dsum = 0.0, level[2] = {0.0, 0.0};
+      for (std::size_t i = 0; i < n; ++i) {
+        dsum += vx.depth[region[i]];
+        level[side[i]] += smooth[i];
+      }
+      level[0] /= sides[0].m;
+      level[1] /= sides[1].m;
+      const double support =
+          std::max(params.voxel_normal_min_radius,
+                   params.voxel_normal_radius_factor * dsum / static_cast<double>(n));
+      const int blur = static_cast<int>(std::ceil(support / params.voxel_size)) + 1;
+      bool measured = false, flat = true;
+      for (int sd = 0; sd < 2; ++sd) {
+        double near_sum = 0.0, near_m = 0.0, far_sum = 0.0, far_m = 0.0;
+        for (std::size_t i = 0; i < n; ++i) {
+          if (side[i] != sd || hop[i] <= blur) continue;
+          if (hop[i] <= 2 * blur) {
+            near_sum += smooth[i];
+            near_m += 1.0;
+          } else {
+            far_sum += smooth[i];
+            far_m += 1.0;
+          }
+        }
+        if (near_m < static_cast<double>(kMinSideVoxels) ||
+            far_m < static_cast<double>(kMinSideVoxels))
+          continue;
+        measured = true;
+        const double trend = (far_sum / far_m - near_sum / near_m) / (level[sd] - level[1 - sd]);
+        flat = flat && std::abs(trend) <= kMaxCreaseTrend;
+      }
+      split = measured && flat && std::min(touching[0], touching[1]) >= kMinBorderPairs;
+      if (split) {
+        const int small_side = sides[0].m <= sides[1].m ? 0 : 1;
+        const PlaneFit big = sides[1 - small_side].fit();
+        double off = 0.0;
+        for (std::size_t i = 0; i < n; ++i)
+          if (side[i] == small_side) off += std::abs(big.normal.dot(xs[i] - big.mean));
+        split = off / sides[small_side].m >=
+                kMinCreaseOffsetPerTau * tau(static_cast<float>(dsum / static_cast<double>(n)));
+      }
+    } else if (split) {
       // Each side's surface next to the border, locally: the border voxels are grouped in tiles
       // of kTile metres; every voxel kBandMin to kBandMax hops (within its side) from the border
       // belongs to the tile of the border voxel it was reached from, and each tile gets a plane
@@ -964,9 +1107,11 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params, cons
     return out;
   };
   const auto test_region = [&](const std::vector<std::uint32_t>& region, Scratch& sc) {
-    Decision d = analyse(region, sc, false, false);
-    if (!d.split && params.voxel_split_cut_smoothness > 0.0) d = analyse(region, sc, true, false);
-    if (!d.split && params.voxel_split_tilt_deg > 0.0) d = analyse(region, sc, false, true);
+    Decision d = analyse(region, sc, Partition::step);
+    if (!d.split && params.voxel_split_cut_smoothness > 0.0)
+      d = analyse(region, sc, Partition::cut);
+    if (!d.split && params.voxel_split_tilt_deg > 0.0) d = analyse(region, sc, Partition::tilt);
+    if (!d.split && params.voxel_split_crease_deg > 0.0) d = analyse(region, sc, Partition::crease);
     return d;
   };
   // The regions grown are tested in parallel (the test reads only the voxels and the region), in

@@ -301,6 +301,19 @@ TEST(CliSegment, ColourSplitChroma) {
                         "voxel_colour_split_chroma", bad);
 }
 
+TEST(CliSegment, SplitCrease) {
+  // Two flat faces at a 20-degree crease (testing::creased_surface): only the crease split cuts
+  // the region the growth makes.
+  test::TempDir dir;
+  const std::string in =
+      expect_option_reaches_library(dir, testing::creased_surface(20.0f), "--split-crease",
+                                    &SegmentationParams::voxel_split_crease_deg, {"0", "16"});
+  const fs::path bad = dir.path() / "bad";
+  expect_one_line_error(
+      run_cli("segment " + in + " --out '" + bad.string() + "' --method voxels --split-crease 50"),
+      "voxel_split_crease_deg", bad);
+}
+
 TEST(CliSegment, AllNaNCloudIsATypedError) {
   test::TempDir dir;
   Scene s;

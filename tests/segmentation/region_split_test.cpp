@@ -1,5 +1,6 @@
 // Tests of the split of grown regions (SegmentationParams::voxel_split_step, session 6; the cut,
-// s6-cut; the tilt band, voxel_split_tilt_deg, session 7) and of the slab edges
+// s6-cut; the tilt band, voxel_split_tilt_deg, session 7; the crease split,
+// voxel_split_crease_deg, session 16) and of the slab edges
 // (voxel_slab_edge, session 8, and voxel_slab_band, session 13) and the colour split
 // (voxel_colour_split, session 14, and its chroma test, session 15) at the end of the file: a floor
 // whose two halves are parallel planes 8 mm apart, joined by a gentle ramp that the growth
@@ -390,6 +391,97 @@ TEST(VoxelRegionSplitTilt, AWideBentStripIsNotABand) {
 TEST(VoxelRegionSplitTilt, BadParameter) {
   expect_rejected(surface([](float) { return 0.0f; }, 1.0f),
                   &SegmentationParams::voxel_split_tilt_deg, {-1.0, 46.0});
+}
+
+// The crease split (SegmentationParams::voxel_split_crease_deg, session 16): two flat faces that
+// meet at a crease shallower than the growth's plane test (25 degrees) grow into one region (the
+// normals turn gradually over the normals' support); such a region is cut in two.
+
+TEST(VoxelRegionSplitCrease, TwoFacesAtAShallowCreaseAreSplit) {
+  const Scene s = testing::creased_surface(20.0f);
+  SegmentationParams prm = SegmentationParams::fused_scene();
+  EXPECT_EQ(prm.voxel_split_crease_deg, 16.0);  // on by default (session 16)
+  const Segmentation on = segment_scene(s, prm);
+  check_coverage(s, on);
+  std::int32_t flat = kNone, rising = kNone;
+  EXPECT_GT(majority_share(s, on, 0.0f, 0.55f, flat), 0.98);
+  EXPECT_GT(majority_share(s, on, 0.65f, 1.2f, rising), 0.98);
+  EXPECT_NE(flat, rising);
+  EXPECT_EQ(on.num_segments, 2);
+  prm.voxel_split_crease_deg = 0.0;
+  EXPECT_EQ(segment_scene(s, prm).num_segments, 1);
+  // An angle above the crease's leaves the region whole, and so does a crease below the angle.
+  prm.voxel_split_crease_deg = 25.0;
+  EXPECT_EQ(segment_scene(s, prm).num_segments, 1);
+  prm.voxel_split_crease_deg = 16.0;
+  EXPECT_EQ(segment_scene(testing::creased_surface(12.0f), prm).num_segments, 1);
+}
+
+TEST(VoxelRegionSplitCrease, ANarrowFaceToo) {
+  // The last 7 cm rise at 22 degrees (a sofa frame's strip above a reclined back cushion): too
+  // narrow to test its own flatness, but the wide face is flat and the strip lies off its plane.
+  // (The strip is narrower than twice the normals' support, so none of its normals has its true
+  // tilt and the cut follows the blurred ones: a 5 cm strip was cut about 2 cm out from the
+  // crease when this was written.)
+  const Scene s = testing::creased_surface(22.0f, 1.13f);
+  SegmentationParams prm = SegmentationParams::fused_scene();
+  const Segmentation on = segment_scene(s, prm);
+  check_coverage(s, on);
+  std::int32_t flat = kNone, strip = kNone;
+  EXPECT_GT(majority_share(s, on, 0.0f, 1.1f, flat), 0.98);
+  EXPECT_GT(majority_share(s, on, 1.145f, 1.2f, strip), 0.95);
+  EXPECT_NE(flat, strip);
+  prm.voxel_split_crease_deg = 0.0;
+  EXPECT_EQ(segment_scene(s, prm).num_segments, 1);
+}
+
+TEST(VoxelRegionSplitCrease, CurvedSurfacesAreNotSplit) {
+  // Cylinders of radius 2, 1.5, 1 and 0.7 m: the growth's plane test parts the smaller ones into
+  // regions whose normals span up to about 50 degrees, and their halves' mean normals are 17-25
+  // degrees apart, but beyond the normals' support from the cut the normals keep turning (by
+  // 0.2-0.5 of the halves' difference, against 0 on flat faces): no more segments than without
+  // the crease split. (Checked when written: without the flatness test, a temporary edit, radius
+  // 2 m gave 2 segments instead of 1, 1.5 and 1 m 3 instead of 2, 0.7 m 5 instead of 3.)
+  for (float r : {2.0f, 1.5f, 1.0f, 0.7f}) {
+    const Scene arc = surface(
+        [r](float x) {
+          const float u = x - 0.6f;
+          return std::sqrt(r * r - u * u) - r;
+        },
+        1.0f);
+    SegmentationParams prm = SegmentationParams::fused_scene();
+    const Segmentation on = segment_scene(arc, prm);
+    check_coverage(arc, on);
+    prm.voxel_split_crease_deg = 0.0;
+    EXPECT_EQ(on.num_segments, segment_scene(arc, prm).num_segments) << "radius " << r;
+  }
+}
+
+TEST(VoxelRegionSplitCrease, ABandOfBlurredNormalsIsNotAFace) {
+  // The slab's front, without the slab edges: next to the 90-degree crease its top band's normals
+  // tilt towards the top (the tilt band's case), but the band lies on the front's plane (0.03-0.13
+  // tau(d) off it on average, against the 0.5 tau a face must be). (Checked when written: without
+  // that test, a temporary edit, the band was cut off and the slab edges' tests failed.)
+  const Scene s = slab();
+  SegmentationParams prm = SegmentationParams::fused_scene();
+  prm.voxel_slab_edge = 0.0;
+  const Segmentation on = segment_scene(s, prm);
+  check_coverage(s, on);
+  prm.voxel_split_crease_deg = 0.0;
+  EXPECT_EQ(on.segment, segment_scene(s, prm).segment);
+}
+
+TEST(VoxelRegionSplitCrease, DeterministicAndThreadIndependent) {
+  const Scene s = beside(testing::creased_surface(20.0f), testing::creased_surface(24.0f), 0.8f);
+  SegmentationParams prm = SegmentationParams::fused_scene();
+  const Segmentation a = segment_deterministically(s, prm);
+  check_coverage(s, a);
+  EXPECT_EQ(a.num_segments, 4);
+}
+
+TEST(VoxelRegionSplitCrease, BadParameter) {
+  expect_rejected(testing::creased_surface(20.0f), &SegmentationParams::voxel_split_crease_deg,
+                  {-1.0, 46.0});
 }
 
 // Slab edges (SegmentationParams::voxel_slab_edge, session 8): the slab's front top 3 cm stand for

@@ -96,9 +96,10 @@ TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
   override_from_env("SCENELAB_SIM_REGION_STEP", params.voxel_merge_region_step);   // metres
   override_from_env("SCENELAB_SIM_SPLIT_STEP", params.voxel_split_step);           // metres, 0: off
   override_from_env("SCENELAB_SIM_SPLIT_CUT", params.voxel_split_cut_smoothness);  // weight, 0: off
-  override_from_env("SCENELAB_SIM_SPLIT_TILT", params.voxel_split_tilt_deg);  // degrees, 0: off
-  override_from_env("SCENELAB_SIM_SLAB_EDGE", params.voxel_slab_edge);        // metres, 0: off
-  override_from_env("SCENELAB_SIM_SLAB_BAND", params.voxel_slab_band);        // metres, 0: off
+  override_from_env("SCENELAB_SIM_SPLIT_TILT", params.voxel_split_tilt_deg);      // degrees, 0: off
+  override_from_env("SCENELAB_SIM_SPLIT_CREASE", params.voxel_split_crease_deg);  // 0: off
+  override_from_env("SCENELAB_SIM_SLAB_EDGE", params.voxel_slab_edge);            // metres, 0: off
+  override_from_env("SCENELAB_SIM_SLAB_BAND", params.voxel_slab_band);            // metres, 0: off
   override_from_env("SCENELAB_SIM_SLAB_BAND_OUTLIER", params.voxel_slab_band_outlier);  // 0: off
   override_from_env("SCENELAB_SIM_BORDER_POINTS", params.voxel_border_points);          // 0: off
   override_from_env("SCENELAB_SIM_BORDER_COLOUR", params.voxel_border_colour_weight);
@@ -192,6 +193,25 @@ TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
     EXPECT_GE(sum_pure / scenes, 0.951);  // measured 0.9567 (session 9; session 8: 0.9563)
     EXPECT_GE(pooled_pure / pooled_points, 0.951);  // measured 0.9568 (target 0.95)
   }
+}
+
+TEST(SlowSimulatedQuality, CreaseSplitFreesASofaBack) {
+  // Home 9 (sim/ seed 9): its sofa's two back cushions recline by about 21 and 26 degrees, and the
+  // upright frame shows above the second and beside it. The growth's plane test (25 degrees)
+  // takes the frame's strips into the cushions' region (40,814 points, 14% of them the frame's);
+  // the crease split cuts them off (pure share measured 0.8801 against 0.8485 without it).
+  const testing::SimScene sim_scene = testing::capture_sim_scene("home", 9);
+  const std::vector<std::int32_t> truth = testing::sim_parts(sim_scene.room, sim_scene.scene);
+  SegmentationParams prm;
+  const auto pure = [&] {
+    return evaluate_segmentation(truth, segment_scene(sim_scene.scene, prm).segment)
+        .pure_point_fraction;
+  };
+  const double with = pure();
+  prm.voxel_split_crease_deg = 0.0;
+  const double without = pure();
+  EXPECT_GE(with, without + 0.025);
+  EXPECT_GE(with, 0.87);
 }
 
 TEST(SlowSimulatedQuality, StepBandsLeaveOutVoxelsOffTheFace) {

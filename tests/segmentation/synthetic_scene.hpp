@@ -199,6 +199,24 @@ inline float index_noise(std::uint64_t i, float a) {
   return a * (2.0f * static_cast<float>(z >> 11) / static_cast<float>(1ull << 53) - 1.0f);
 }
 
+/// A 1.2 m x 0.6 m grey surface (points every 5 mm, +-1 mm of noise along z) seen from 2 m above
+/// its centre: flat (z = 0) for x below `crease_x` and rising at `deg` degrees beyond it, two faces
+/// meeting at a shallow crease (SegmentationParams::voxel_split_crease_deg, session 16).
+inline Scene creased_surface(float deg, float crease_x = 0.6f) {
+  Scene s;
+  s.sensor_origin = Eigen::Vector3d(0.6, 0.3, 2.0);
+  const float slope = std::tan(deg * static_cast<float>(M_PI) / 180.0f);
+  std::uint64_t k = 0;
+  for (int i = 0; i < 240; ++i)
+    for (int j = 0; j < 120; ++j, ++k) {
+      const float x = 0.0025f + 0.005f * static_cast<float>(i);
+      const float y = 0.0025f + 0.005f * static_cast<float>(j);
+      s.xyz.emplace_back(x, y, std::max(0.0f, x - crease_x) * slope + index_noise(k, 0.001f));
+      s.rgb.push_back(Rgb{128, 128, 128});
+    }
+  return s;
+}
+
 /// A sofa-like front under a seat (SegmentationParams::voxel_slab_band, session 13). The seat (z =
 /// 0.45, y from the front to 0.6, x in [top_x0, top_x1]) and a front 40 cm tall unless given (x in
 /// [0, 1.2], z in [0.05, 0.45]) whose top `band` metres stand `proud` in front of the rest (y =

@@ -279,6 +279,19 @@ struct SegmentationParams {
   /// 2-21 segments per scene (docs/segmentation.md, step 2b; docs/results.md, "Session 7").
   /// In [0, 45].
   double voxel_split_tilt_deg = 0.0;
+  /// Session 16, degrees (0 turns it off; also off when voxel_split_step is 0): the crease split.
+  /// The growth's plane test (voxel_region_angle_deg) lets a region hold two faces that meet at a
+  /// crease shallower than about 25 degrees (a sofa's reclined back cushions and the upright frame
+  /// above and beside them). A region that the other partitions leave whole is cut by the
+  /// three-class two-means of its smoothed voxel normals' tilt (the tilt band's values), at the
+  /// one of its two cuts whose sides' mean voxel normals are further apart. The cut is made when
+  /// those mean normals are at least this many degrees apart, each side has one to three pieces
+  /// of at least 30 voxels and voxel_min_segment_size points (at most 5% of the voxels in smaller
+  /// ones), at least 20 voxels of each side touch the other, and the faces are flat rather than
+  /// curved: beyond the normals' support from the border, no side's tilt drifts away from the
+  /// other by more than 0.3 of the two sides' difference (on the sides wide enough to tell; one
+  /// must be). docs/segmentation.md, step 2b, "Crease split". In [0, 45].
+  double voxel_split_crease_deg = 16.0;
   /// Session 8, metres (0 turns it off): slab edges, after the leftover merge. A top's own edge
   /// face (a table top's or a seat's, a few centimetres tall, flush with or a few millimetres proud
   /// of the drawer fronts or leg panel below it) shares their normals and is grown with them. So

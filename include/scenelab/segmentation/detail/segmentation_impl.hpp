@@ -122,6 +122,8 @@ inline void validate(const SegmentationParams& params) {
     fail("voxel_split_cut_smoothness", "must be in [0, 100] (0: the two-means partition)");
   if (!(params.voxel_split_tilt_deg >= 0.0 && params.voxel_split_tilt_deg <= 45.0))
     fail("voxel_split_tilt_deg", "must be in [0, 45] degrees (0: off)");
+  if (!(params.voxel_split_crease_deg >= 0.0 && params.voxel_split_crease_deg <= 45.0))
+    fail("voxel_split_crease_deg", "must be in [0, 45] degrees (0: off)");
   if (!(params.voxel_slab_edge >= 0.0 && params.voxel_slab_edge < 0.2))
     fail("voxel_slab_edge", "must be in [0, 0.2) metres (0: off)");
   if (!(params.voxel_slab_band >= 0.0 && params.voxel_slab_band < 0.5))
