@@ -595,8 +595,9 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params, cons
   constexpr int kBandMin = 2, kBandMax = 5;
   constexpr int kPlaneRounds = 10;
   // A split leaves one piece per side (one component of at least kMinSideVoxels voxels on each
-  // side) and at most kMaxFragmentShare of the region's voxels in smaller ones; the gap is at most
-  // kMaxGapPerTau tau(d); at most kMaxTouchingShare of the smaller side's voxels touch the other.
+  // side; the crease partition up to kMaxCreasePieces) and at most kMaxFragmentShare of the
+  // region's voxels in smaller ones; the gap is at most kMaxGapPerTau tau(d); at most
+  // kMaxTouchingShare of the smaller side's voxels touch the other.
   constexpr double kMaxFragmentShare = 0.05;
   constexpr double kMaxGapPerTau = 0.7;
   constexpr double kMaxTouchingShare = 0.35;
@@ -605,11 +606,11 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params, cons
   constexpr double kMinBandTouchingShare = 0.33;
   constexpr double kTile = 0.15, kMinTileVoxels = 8.0;
   // The crease partition: at most kMaxCreasePieces pieces per side (one face may show in several
-  // places: a sofa's frame above each back cushion and beside them); each side's normals do not
-  // drift away from the crease (a curved surface's do) by more than kMaxCreaseTrend of the two
-  // sides' difference, on the sides wide enough to tell, of which there must be one; the cut
-  // between the two 1-D three-class levels whose sides differ most in normal (kCreaseGrid
-  // candidate cuts).
+  // places: a sofa's frame above a back cushion and beside it); each side's tilt does not change
+  // away from the crease (a curved surface's does) by more than kMaxCreaseTrend of the two sides'
+  // difference, on the sides wide enough to tell, of which there must be one; the cut is one of
+  // the two of the three-class two-means over kCreaseGrid - 1 quantiles, that whose sides differ
+  // most in normal.
   constexpr int kMaxCreasePieces = 3;
   constexpr double kMaxCreaseTrend = 0.3;
   constexpr std::size_t kCreaseGrid = 64;
@@ -654,6 +655,9 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params, cons
     std::vector<std::int32_t> hop;
     std::vector<std::uint64_t> tile;
     std::unordered_map<std::uint64_t, std::array<PlaneSums, 2>> tiles;
+    std::vector<double> prefix_t;
+    std::vector<Eigen::Vector3d> prefix_n;
+    std::vector<std::size_t> grid;
   };
   /// The test of one region: whether to split it, each voxel's side and the components.
   struct Decision {
@@ -779,13 +783,17 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params, cons
       // two-means of the tilt may part one cushion from the other and the frame. The three-class
       // two-means (the cuts k1 < k2, on a grid of quantiles, maximising the sum of n_c mean_c^2),
       // then the one of its two cuts whose sides' mean voxel normals are further apart.
-      std::vector<double> prefix_t(n + 1, 0.0);
-      std::vector<Eigen::Vector3d> prefix_n(n + 1, Eigen::Vector3d::Zero());
+      // (Regions of fewer than 3 kMinSideVoxels voxels keep the two-class cut.)
+      auto& prefix_t = sc.prefix_t;
+      auto& prefix_n = sc.prefix_n;
+      auto& grid = sc.grid;
+      prefix_t.assign(n + 1, 0.0);
+      prefix_n.assign(n + 1, Eigen::Vector3d::Zero());
       for (std::size_t k = 0; k < n; ++k) {
         prefix_t[k + 1] = prefix_t[k] + smooth[order[k]];
         prefix_n[k + 1] = prefix_n[k] + vx.normal[region[order[k]]].cast<double>();
       }
-      std::vector<std::size_t> grid;
+      grid.clear();
       for (std::size_t g = 1; g < kCreaseGrid; ++g) {
         const std::size_t k = n * g / kCreaseGrid;
         if (k >= kMinSideVoxels && n - k >= kMinSideVoxels) grid.push_back(k);
@@ -875,7 +883,8 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params, cons
     // Connected components of each side within the region. A split that leaves several pieces
     // per side or many small fragments cuts noise (terraces of the disparity quantization,
     // interleaved layers), not two surfaces: exactly one component of at least kMinSideVoxels
-    // voxels per side and at most kMaxFragmentShare of the voxels in smaller ones.
+    // voxels per side (1 to kMaxCreasePieces for the crease partition) and at most
+    // kMaxFragmentShare of the voxels in smaller ones.
     auto& comp_voxels = out.comp_voxels;
     int pieces[2] = {0, 0};
     double fragments = 0.0;
@@ -922,12 +931,12 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params, cons
         }
       }
       // A crease, not a curve: beyond the normals' support from the border (blur hops), each
-      // side's tilt stays at its level. On a curved surface it keeps drifting away from the
-      // other side's: the mean tilt more than 2 blur hops out differs from that at blur to
-      // 2 blur hops by more than kMaxCreaseTrend of the two sides' mean tilts' difference
-      // (0.2-0.5 measured on cylinders of radius 0.7-2 m; at most 0.17 on the simulated scenes'
-      // creases between parts). Sides too narrow to have kMinSideVoxels voxels in both bands are
-      // not tested; one side at least must be.
+      // side's tilt stays at its level. On a curved surface it keeps changing: the mean tilt of
+      // the side's voxels more than 2 blur hops out differs from that of those in (blur, 2 blur]
+      // hops by more than kMaxCreaseTrend of the two sides' mean tilts' difference (on cylinders
+      // of radius 0.7-2 m the larger side's change is 0.42-0.54 of it; on the simulated scenes'
+      // creases between parts at most 0.23). Sides too narrow to have kMinSideVoxels voxels in
+      // both bands are not tested; one side at least must be.
       double dsum = 0.0, level[2] = {0.0, 0.0};
       for (std::size_t i = 0; i < n; ++i) {
         dsum += vx.depth[region[i]];
@@ -956,8 +965,9 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params, cons
             far_m < static_cast<double>(kMinSideVoxels))
           continue;
         measured = true;
-        const double trend = (far_sum / far_m - near_sum / near_m) / (level[sd] - level[1 - sd]);
-        flat = flat && std::abs(trend) <= kMaxCreaseTrend;
+        const double levels = level[sd] - level[1 - sd];
+        flat = flat && std::abs(levels) > 1e-9 &&
+               std::abs(far_sum / far_m - near_sum / near_m) <= kMaxCreaseTrend * std::abs(levels);
       }
       split = measured && flat && std::min(touching[0], touching[1]) >= kMinBorderPairs;
       if (split) {

@@ -435,26 +435,94 @@ TEST(VoxelRegionSplitCrease, ANarrowFaceToo) {
   EXPECT_EQ(segment_scene(s, prm).num_segments, 1);
 }
 
+/// A sofa back seen from above (2 m over the middle; points every 5 mm, +-1 mm of noise): two
+/// cushions (y < frame_y; x below and above 0.6 m, 2 cm apart) reclined by a_deg and b_deg from
+/// the frame (y >= frame_y, z = 0) that they meet along y = frame_y.
+Scene sofa_back(float a_deg, float b_deg, float frame_y) {
+  Scene s;
+  s.sensor_origin = Eigen::Vector3d(0.6, 0.3, 2.0);
+  const float ta = std::tan(a_deg * static_cast<float>(M_PI) / 180.0f);
+  const float tb = std::tan(b_deg * static_cast<float>(M_PI) / 180.0f);
+  std::uint64_t k = 0;
+  for (int i = 0; i < 240; ++i)
+    for (int j = 0; j < 120; ++j, ++k) {
+      const float x = 0.0025f + 0.005f * static_cast<float>(i);
+      const float y = 0.0025f + 0.005f * static_cast<float>(j);
+      if (y < frame_y && x > 0.59f && x < 0.61f) continue;
+      const float z = y < frame_y ? (frame_y - y) * (x < 0.6f ? ta : tb) : 0.0f;
+      s.xyz.emplace_back(x, y, z + index_noise(k, 0.001f));
+      s.rgb.push_back(Rgb{128, 128, 128});
+    }
+  return s;
+}
+
+TEST(VoxelRegionSplitCrease, AFrameAboveTwoCushionsOfDifferentRecline) {
+  // Cushions at 18 and 30 degrees and an 8 cm frame: the two-class cut of the tilt parts the 30
+  // degree cushion from the 18 degree one and the frame (checked when written: with it instead of
+  // the three-class cut, a temporary edit, this was one segment); the three-class cut's choice
+  // parts the frame from both.
+  const float frame_y = 0.52f;
+  const Scene s = sofa_back(18.0f, 30.0f, frame_y);
+  SegmentationParams prm = SegmentationParams::fused_scene();
+  const Segmentation on = segment_scene(s, prm);
+  check_coverage(s, on);
+  const std::int32_t frame =
+      majority_segment(s, on, [&](const Eigen::Vector3f& x) { return x.y() > frame_y + 0.02f; });
+  const auto cushion = [&](bool first) {
+    return majority_segment(s, on, [&](const Eigen::Vector3f& x) {
+      return x.y() < frame_y - 0.05f && (x.x() < 0.6f) == first;
+    });
+  };
+  EXPECT_NE(frame, cushion(true));
+  EXPECT_NE(frame, cushion(false));
+  int frame_in_frame = 0, frame_points = 0;
+  for (std::size_t p = 0; p < s.size(); ++p)
+    if (s.xyz[p].y() > frame_y + 0.02f) {
+      ++frame_points;
+      frame_in_frame += on.segment[p] == frame ? 1 : 0;
+    }
+  EXPECT_GT(frame_in_frame, 0.98 * frame_points);
+  prm.voxel_split_crease_deg = 0.0;
+  EXPECT_EQ(segment_scene(s, prm).num_segments, 1);
+}
+
+/// A cylinder of radius r about an axis along y through (0.6, *, -r), points every 5 mm within
+/// 0.98 r of the axis (+-1 mm of noise), seen from `above` metres over its top.
+Scene cylinder_arc(float r, double above) {
+  Scene s;
+  s.sensor_origin = Eigen::Vector3d(0.6, 0.3, above);
+  std::uint64_t k = 0;
+  for (int i = 0; i < 240; ++i)
+    for (int j = 0; j < 120; ++j, ++k) {
+      const float x = 0.0025f + 0.005f * static_cast<float>(i);
+      const float y = 0.0025f + 0.005f * static_cast<float>(j);
+      const float u = x - 0.6f;
+      if (std::abs(u) >= 0.98f * r) continue;
+      s.xyz.emplace_back(x, y, std::sqrt(r * r - u * u) - r + index_noise(k, 0.001f));
+      s.rgb.push_back(Rgb{128, 128, 128});
+    }
+  return s;
+}
+
 TEST(VoxelRegionSplitCrease, CurvedSurfacesAreNotSplit) {
-  // Cylinders of radius 2, 1.5, 1 and 0.7 m: the growth's plane test parts the smaller ones into
+  // Cylinders of radius 2 m down to 0.3 m: the growth's plane test parts the smaller ones into
   // regions whose normals span up to about 50 degrees, and their halves' mean normals are 17-25
   // degrees apart, but beyond the normals' support from the cut the normals keep turning (by
   // 0.2-0.5 of the halves' difference, against 0 on flat faces): no more segments than without
   // the crease split. (Checked when written: without the flatness test, a temporary edit, radius
   // 2 m gave 2 segments instead of 1, 1.5 and 1 m 3 instead of 2, 0.7 m 5 instead of 3.)
-  for (float r : {2.0f, 1.5f, 1.0f, 0.7f}) {
-    const Scene arc = surface(
-        [r](float x) {
-          const float u = x - 0.6f;
-          return std::sqrt(r * r - u * u) - r;
-        },
-        1.0f);
-    SegmentationParams prm = SegmentationParams::fused_scene();
-    const Segmentation on = segment_scene(arc, prm);
-    check_coverage(arc, on);
-    prm.voxel_split_crease_deg = 0.0;
-    EXPECT_EQ(on.num_segments, segment_scene(arc, prm).num_segments) << "radius " << r;
-  }
+  // Radii 0.3-0.5 m, and all of them seen from 3 m as well, were added after the code review
+  // (no difference either).
+  for (double above : {2.0, 3.0})
+    for (float r : {2.0f, 1.5f, 1.0f, 0.7f, 0.5f, 0.4f, 0.3f}) {
+      const Scene arc = cylinder_arc(r, above);
+      SegmentationParams prm = SegmentationParams::fused_scene();
+      const Segmentation on = segment_scene(arc, prm);
+      check_coverage(arc, on);
+      prm.voxel_split_crease_deg = 0.0;
+      EXPECT_EQ(on.num_segments, segment_scene(arc, prm).num_segments)
+          << "radius " << r << " from " << above << " m";
+    }
 }
 
 TEST(VoxelRegionSplitCrease, ABandOfBlurredNormalsIsNotAFace) {
@@ -477,6 +545,8 @@ TEST(VoxelRegionSplitCrease, DeterministicAndThreadIndependent) {
   const Segmentation a = segment_deterministically(s, prm);
   check_coverage(s, a);
   EXPECT_EQ(a.num_segments, 4);
+  prm.voxel_split_crease_deg = 0.0;
+  EXPECT_EQ(segment_scene(s, prm).num_segments, 2);
 }
 
 TEST(VoxelRegionSplitCrease, BadParameter) {

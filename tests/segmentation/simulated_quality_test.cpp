@@ -9,6 +9,7 @@
 // SCENELAB_SIM_SPLIT_STEP=<metres> with voxel_split_step at that value,
 // SCENELAB_SIM_SPLIT_CUT=<weight> with voxel_split_cut_smoothness (the step-following cut),
 // SCENELAB_SIM_SPLIT_TILT=<degrees> with voxel_split_tilt_deg (the tilt band; 0: off),
+// SCENELAB_SIM_SPLIT_CREASE=<degrees> with voxel_split_crease_deg (the crease split; 0: off),
 // SCENELAB_SIM_LEFTOVER_GAP=<metres> with voxel_leftover_gap, SCENELAB_SIM_LEFTOVER_FLUSH=<points>
 // with voxel_leftover_flush_size, SCENELAB_SIM_SLAB_EDGE=<metres> with voxel_slab_edge (0: off),
 // SCENELAB_SIM_SLAB_BAND=<metres> with voxel_slab_band (0: off),
@@ -97,7 +98,7 @@ TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
   override_from_env("SCENELAB_SIM_SPLIT_STEP", params.voxel_split_step);           // metres, 0: off
   override_from_env("SCENELAB_SIM_SPLIT_CUT", params.voxel_split_cut_smoothness);  // weight, 0: off
   override_from_env("SCENELAB_SIM_SPLIT_TILT", params.voxel_split_tilt_deg);      // degrees, 0: off
-  override_from_env("SCENELAB_SIM_SPLIT_CREASE", params.voxel_split_crease_deg);  // 0: off
+  override_from_env("SCENELAB_SIM_SPLIT_CREASE", params.voxel_split_crease_deg);  // degrees, 0: off
   override_from_env("SCENELAB_SIM_SLAB_EDGE", params.voxel_slab_edge);            // metres, 0: off
   override_from_env("SCENELAB_SIM_SLAB_BAND", params.voxel_slab_band);            // metres, 0: off
   override_from_env("SCENELAB_SIM_SLAB_BAND_OUTLIER", params.voxel_slab_band_outlier);  // 0: off

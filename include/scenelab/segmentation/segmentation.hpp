@@ -284,13 +284,16 @@ struct SegmentationParams {
   /// crease shallower than about 25 degrees (a sofa's reclined back cushions and the upright frame
   /// above and beside them). A region that the other partitions leave whole is cut by the
   /// three-class two-means of its smoothed voxel normals' tilt (the tilt band's values), at the
-  /// one of its two cuts whose sides' mean voxel normals are further apart. The cut is made when
-  /// those mean normals are at least this many degrees apart, each side has one to three pieces
-  /// of at least 30 voxels and voxel_min_segment_size points (at most 5% of the voxels in smaller
-  /// ones), at least 20 voxels of each side touch the other, and the faces are flat rather than
-  /// curved: beyond the normals' support from the border, no side's tilt drifts away from the
-  /// other by more than 0.3 of the two sides' difference (on the sides wide enough to tell; one
-  /// must be). docs/segmentation.md, step 2b, "Crease split". In [0, 45].
+  /// one of its two cuts whose sides' mean voxel normals are further apart (regions of fewer than
+  /// 90 voxels: the two-class cut). The cut is made when those mean normals are at least this many
+  /// degrees apart; each side holds voxel_min_segment_size points and one to three pieces of at
+  /// least 30 voxels (at most 5% of the voxels in smaller ones); at least 20 voxels of each side
+  /// touch the other; the faces are flat rather than curved (beyond the normals' support from the
+  /// border, no side's tilt changes by more than 0.3 of the two sides' difference, on the sides
+  /// wide enough to tell, of which there must be one); and the smaller side is a face of its own,
+  /// its smoothed centroids on average at least 0.5 tau(d) off the larger side's plane (a band of
+  /// normals blurred by a crease next to the region lies on its face's plane).
+  /// docs/segmentation.md, step 2b, "Crease split". In [0, 45].
   double voxel_split_crease_deg = 16.0;
   /// Session 8, metres (0 turns it off): slab edges, after the leftover merge. A top's own edge
   /// face (a table top's or a seat's, a few centimetres tall, flush with or a few millimetres proud
