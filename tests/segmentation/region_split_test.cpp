@@ -31,17 +31,7 @@ using testing::index_noise;
 /// of height z(x) and with noise of +-noise_mm along z.
 template <class Height>
 Scene surface(Height z, float noise_mm, double above = 2.0) {
-  Scene s;
-  s.sensor_origin = Eigen::Vector3d(0.6, 0.3, above);
-  std::uint64_t k = 0;
-  for (int i = 0; i < 240; ++i)
-    for (int j = 0; j < 120; ++j, ++k) {
-      const float x = 0.0025f + 0.005f * static_cast<float>(i);
-      const float y = 0.0025f + 0.005f * static_cast<float>(j);
-      s.xyz.emplace_back(x, y, z(x) + index_noise(k, 0.001f * noise_mm));
-      s.rgb.push_back(Rgb{128, 128, 128});
-    }
-  return s;
+  return testing::height_field([&z](float x, float) { return z(x); }, noise_mm, above);
 }
 
 /// Two parallel planes `step` metres apart (x < 0.57 m at 0, x > 0.63 m at `step`), a linear ramp
@@ -439,21 +429,13 @@ TEST(VoxelRegionSplitCrease, ANarrowFaceToo) {
 /// cushions (y < frame_y; x below and above 0.6 m, 2 cm apart) reclined by a_deg and b_deg from
 /// the frame (y >= frame_y, z = 0) that they meet along y = frame_y.
 Scene sofa_back(float a_deg, float b_deg, float frame_y) {
-  Scene s;
-  s.sensor_origin = Eigen::Vector3d(0.6, 0.3, 2.0);
   const float ta = std::tan(a_deg * static_cast<float>(M_PI) / 180.0f);
   const float tb = std::tan(b_deg * static_cast<float>(M_PI) / 180.0f);
-  std::uint64_t k = 0;
-  for (int i = 0; i < 240; ++i)
-    for (int j = 0; j < 120; ++j, ++k) {
-      const float x = 0.0025f + 0.005f * static_cast<float>(i);
-      const float y = 0.0025f + 0.005f * static_cast<float>(j);
-      if (y < frame_y && x > 0.59f && x < 0.61f) continue;
-      const float z = y < frame_y ? (frame_y - y) * (x < 0.6f ? ta : tb) : 0.0f;
-      s.xyz.emplace_back(x, y, z + index_noise(k, 0.001f));
-      s.rgb.push_back(Rgb{128, 128, 128});
-    }
-  return s;
+  return testing::height_field([=](float x, float y) {
+    if (y >= frame_y) return 0.0f;
+    if (x > 0.59f && x < 0.61f) return std::numeric_limits<float>::quiet_NaN();
+    return (frame_y - y) * (x < 0.6f ? ta : tb);
+  });
 }
 
 TEST(VoxelRegionSplitCrease, AFrameAboveTwoCushionsOfDifferentRecline) {
@@ -489,19 +471,13 @@ TEST(VoxelRegionSplitCrease, AFrameAboveTwoCushionsOfDifferentRecline) {
 /// A cylinder of radius r about an axis along y through (0.6, *, -r), points every 5 mm within
 /// 0.98 r of the axis (+-1 mm of noise), seen from `above` metres over its top.
 Scene cylinder_arc(float r, double above) {
-  Scene s;
-  s.sensor_origin = Eigen::Vector3d(0.6, 0.3, above);
-  std::uint64_t k = 0;
-  for (int i = 0; i < 240; ++i)
-    for (int j = 0; j < 120; ++j, ++k) {
-      const float x = 0.0025f + 0.005f * static_cast<float>(i);
-      const float y = 0.0025f + 0.005f * static_cast<float>(j);
-      const float u = x - 0.6f;
-      if (std::abs(u) >= 0.98f * r) continue;
-      s.xyz.emplace_back(x, y, std::sqrt(r * r - u * u) - r + index_noise(k, 0.001f));
-      s.rgb.push_back(Rgb{128, 128, 128});
-    }
-  return s;
+  return testing::height_field(
+      [r](float x, float) {
+        const float u = x - 0.6f;
+        return std::abs(u) < 0.98f * r ? std::sqrt(r * r - u * u) - r
+                                       : std::numeric_limits<float>::quiet_NaN();
+      },
+      1.0f, above);
 }
 
 TEST(VoxelRegionSplitCrease, CurvedSurfacesAreNotSplit) {

@@ -196,12 +196,12 @@ TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
   }
 }
 
-TEST(SlowSimulatedQuality, CreaseSplitFreesASofaBack) {
-  // Home 9 (sim/ seed 9): its sofa's two back cushions recline by about 21 and 26 degrees, and the
-  // upright frame shows above the second and beside it. The growth's plane test (25 degrees)
-  // takes the frame's strips into the cushions' region (40,814 points, 14% of them the frame's);
-  // the crease split cuts them off (pure share measured 0.8801 against 0.8485 without it).
-  const testing::SimScene sim_scene = testing::capture_sim_scene("home", 9);
+/// The pure-point share of sim/'s `kind` scene `seed` with the default parameters, and with
+/// `field` set to `off`.
+std::pair<double, double> pure_share_with_and_without(const char* kind, std::uint64_t seed,
+                                                      double SegmentationParams::*field,
+                                                      double off) {
+  const testing::SimScene sim_scene = testing::capture_sim_scene(kind, seed);
   const std::vector<std::int32_t> truth = testing::sim_parts(sim_scene.room, sim_scene.scene);
   SegmentationParams prm;
   const auto pure = [&] {
@@ -209,8 +209,17 @@ TEST(SlowSimulatedQuality, CreaseSplitFreesASofaBack) {
         .pure_point_fraction;
   };
   const double with = pure();
-  prm.voxel_split_crease_deg = 0.0;
-  const double without = pure();
+  prm.*field = off;
+  return {with, pure()};
+}
+
+TEST(SlowSimulatedQuality, CreaseSplitFreesASofaBack) {
+  // Home 9 (sim/ seed 9): its sofa's two back cushions recline by about 21 and 26 degrees, and the
+  // upright frame shows above the second and beside it. The growth's plane test (25 degrees)
+  // takes the frame's strips into the cushions' region (40,814 points, 14% of them the frame's);
+  // the crease split cuts them off (pure share measured 0.8801 against 0.8485 without it).
+  const auto [with, without] =
+      pure_share_with_and_without("home", 9, &SegmentationParams::voxel_split_crease_deg, 0.0);
   EXPECT_GE(with, without + 0.025);
   EXPECT_GE(with, 0.87);
 }
@@ -222,16 +231,8 @@ TEST(SlowSimulatedQuality, StepBandsLeaveOutVoxelsOffTheFace) {
   // (refused), and the cushion fronts stay in the frame's segment (77,769 points, 20% of them
   // the cushions', sofaBase): voxel_slab_band_outlier leaves them out, and the fit finds the step
   // (6.2 mm, t 8.9; pure share measured 0.9199 against 0.8585).
-  const testing::SimScene sim_scene = testing::capture_sim_scene("home", 6);
-  const std::vector<std::int32_t> truth = testing::sim_parts(sim_scene.room, sim_scene.scene);
-  SegmentationParams prm;
-  const auto pure = [&] {
-    return evaluate_segmentation(truth, segment_scene(sim_scene.scene, prm).segment)
-        .pure_point_fraction;
-  };
-  const double with = pure();
-  prm.voxel_slab_band_outlier = 0.0;
-  const double without = pure();
+  const auto [with, without] =
+      pure_share_with_and_without("home", 6, &SegmentationParams::voxel_slab_band_outlier, 0.0);
   EXPECT_GE(with, without + 0.04);
   EXPECT_GE(with, 0.91);
 }

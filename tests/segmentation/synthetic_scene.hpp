@@ -199,22 +199,32 @@ inline float index_noise(std::uint64_t i, float a) {
   return a * (2.0f * static_cast<float>(z >> 11) / static_cast<float>(1ull << 53) - 1.0f);
 }
 
-/// A 1.2 m x 0.6 m grey surface (points every 5 mm, +-1 mm of noise along z) seen from 2 m above
-/// its centre: flat (z = 0) for x below `crease_x` and rising at `deg` degrees beyond it, two faces
-/// meeting at a shallow crease (SegmentationParams::voxel_split_crease_deg, session 16).
-inline Scene creased_surface(float deg, float crease_x = 0.6f) {
+/// A 1.2 m x 0.6 m grey height field seen from `above` metres over its centre (0.6, 0.3): a point
+/// every 5 mm at (x, y, z(x, y)) plus noise of +-noise_mm along z, none where z is not finite
+/// (the noise of grid point k is index_noise(k): skipping points does not change the others').
+template <class Height>
+Scene height_field(Height z, float noise_mm = 1.0f, double above = 2.0) {
   Scene s;
-  s.sensor_origin = Eigen::Vector3d(0.6, 0.3, 2.0);
-  const float slope = std::tan(deg * static_cast<float>(M_PI) / 180.0f);
+  s.sensor_origin = Eigen::Vector3d(0.6, 0.3, above);
   std::uint64_t k = 0;
   for (int i = 0; i < 240; ++i)
     for (int j = 0; j < 120; ++j, ++k) {
       const float x = 0.0025f + 0.005f * static_cast<float>(i);
       const float y = 0.0025f + 0.005f * static_cast<float>(j);
-      s.xyz.emplace_back(x, y, std::max(0.0f, x - crease_x) * slope + index_noise(k, 0.001f));
+      const float h = z(x, y);
+      if (!std::isfinite(h)) continue;
+      s.xyz.emplace_back(x, y, h + index_noise(k, 0.001f * noise_mm));
       s.rgb.push_back(Rgb{128, 128, 128});
     }
   return s;
+}
+
+/// The height field of a surface flat (z = 0) for x below `crease_x` and rising at `deg` degrees
+/// beyond it: two faces meeting at a shallow crease (SegmentationParams::voxel_split_crease_deg,
+/// session 16).
+inline Scene creased_surface(float deg, float crease_x = 0.6f) {
+  const float slope = std::tan(deg * static_cast<float>(M_PI) / 180.0f);
+  return height_field([=](float x, float) { return std::max(0.0f, x - crease_x) * slope; });
 }
 
 /// A sofa-like front under a seat (SegmentationParams::voxel_slab_band, session 13). The seat (z =
