@@ -901,18 +901,20 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params, cons
       split = pieces[0] >= 1 && pieces[1] >= 1 && pieces[0] <= max_pieces &&
               pieces[1] <= max_pieces && fragments <= kMaxFragmentShare;
     }
-    if (split && crease) {
-      // Hops from the border within each side, and each side's voxels touching the other.
+    // Hops from the border within each side, breadth first: hop 0 for the voxels with a
+    // neighbour on the other side (on_border(i, that neighbour's voxel), in region order), one
+    // more per step within the side from the voxels below max_hop (on_step(u, j)); `stack` holds
+    // the voxels reached, in the order reached.
+    const auto border_hops = [&](int max_hop, auto&& on_border, auto&& on_step) {
       hop.assign(n, -1);
       stack.clear();
-      double touching[2] = {0.0, 0.0};
       for (std::size_t i = 0; i < n; ++i) {
         const std::uint32_t v = region[i];
         for (std::uint32_t k = vx.nb_begin[v]; k < vx.nb_begin[v + 1]; ++k) {
           const std::int32_t j = local[vx.nb[k]];
           if (j >= 0 && side[static_cast<std::size_t>(j)] != side[i]) {
             hop[i] = 0;
-            touching[side[i]] += 1.0;
+            on_border(i, vx.nb[k]);
             stack.push_back(static_cast<std::uint32_t>(i));
             break;
           }
@@ -920,6 +922,7 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params, cons
       }
       for (std::size_t head = 0; head < stack.size(); ++head) {
         const std::uint32_t u = stack[head];
+        if (hop[u] >= max_hop) continue;
         const std::uint32_t v = region[u];
         for (std::uint32_t k = vx.nb_begin[v]; k < vx.nb_begin[v + 1]; ++k) {
           const std::int32_t j = local[vx.nb[k]];
@@ -927,9 +930,18 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params, cons
               side[static_cast<std::size_t>(j)] != side[u])
             continue;
           hop[static_cast<std::size_t>(j)] = hop[u] + 1;
+          on_step(u, static_cast<std::uint32_t>(j));
           stack.push_back(static_cast<std::uint32_t>(j));
         }
       }
+    };
+    if (split && crease) {
+      // Hops from the border within each side, and each side's voxels touching the other.
+      double touching[2] = {0.0, 0.0};
+      border_hops(
+          std::numeric_limits<int>::max(),
+          [&](std::size_t i, std::uint32_t) { touching[side[i]] += 1.0; },
+          [](std::uint32_t, std::uint32_t) {});
       // A crease, not a curve: beyond the normals' support from the border (blur hops), each
       // side's tilt stays at its level. On a curved surface it keeps changing: the mean tilt of
       // the side's voxels more than 2 blur hops out differs from that of those in (blur, 2 blur]
@@ -986,9 +998,7 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params, cons
       // fit per side from the raw centroids of these band voxels. So the mixed voxels at the
       // border play no part, a curved surface is fit by its tangent planes at the border (which
       // meet there: no gap) and two parallel surfaces by themselves.
-      hop.assign(n, -1);
       tile.assign(n, 0);
-      stack.clear();
       const double inv_tile = 1.0 / kTile;
       // A border voxel's tile: that of its own centroid on side 0, that of its first side-0
       // neighbour's on side 1 (so both sides' bands along one stretch of border share tiles).
@@ -1000,36 +1010,18 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params, cons
         };
         return (cell(x.x()) << 42) | (cell(x.y()) << 21) | cell(x.z());
       };
-      for (std::size_t i = 0; i < n; ++i) {
-        const std::uint32_t v = region[i];
-        for (std::uint32_t k = vx.nb_begin[v]; k < vx.nb_begin[v + 1]; ++k) {
-          const std::int32_t j = local[vx.nb[k]];
-          if (j >= 0 && side[static_cast<std::size_t>(j)] != side[i]) {
-            hop[i] = 0;
-            tile[i] = tile_of(side[i] == 0 ? vx.centroid[v] : vx.centroid[vx.nb[k]]);
-            stack.push_back(static_cast<std::uint32_t>(i));
-            break;
-          }
-        }
-      }
+      // (The tilt partition needs only the border.)
+      border_hops(
+          tilt ? 0 : kBandMax,
+          [&](std::size_t i, std::uint32_t other) {
+            tile[i] = tile_of(side[i] == 0 ? vx.centroid[region[i]] : vx.centroid[other]);
+          },
+          [&](std::uint32_t u, std::uint32_t j) { tile[j] = tile[u]; });
       tiles.clear();
-      for (std::size_t head = 0; head < stack.size(); ++head) {
-        const std::uint32_t u = stack[head];
+      for (const std::uint32_t u : stack)
         if (hop[u] >= kBandMin)
           tiles[tile[u]][side[u]].add((vx.centroid[region[u]] - origin).cast<double>(),
                                       vx.normal[region[u]].cast<double>());
-        if (tilt || hop[u] == kBandMax) continue;  // the tilt partition needs only the border
-        const std::uint32_t v = region[u];
-        for (std::uint32_t k = vx.nb_begin[v]; k < vx.nb_begin[v + 1]; ++k) {
-          const std::int32_t j = local[vx.nb[k]];
-          if (j < 0 || hop[static_cast<std::size_t>(j)] >= 0 ||
-              side[static_cast<std::size_t>(j)] != side[u])
-            continue;
-          hop[static_cast<std::size_t>(j)] = hop[u] + 1;
-          tile[static_cast<std::size_t>(j)] = tile[u];
-          stack.push_back(static_cast<std::uint32_t>(j));
-        }
-      }
       struct TileFit {
         PlaneFit f[2];
         bool ok = false;
