@@ -2123,8 +2123,8 @@ constexpr double kBandMaxStep = 0.02;   // metres: deeper is another face, not a
 constexpr double kBandMinT = 5.0;       // the step's t statistic
 constexpr int kBandMinSide = 8;         // voxels above and below the step
 
-/// The step of a band deeper than `w` (by at least a voxel) and at most `band` below the crease
-/// in `profile`, (height below the top's plane, offset along the face's normal) per voxel: the
+/// The step of a band at least `w` and at most `band` below the crease in `profile`, (height
+/// below the top's plane, offset along the face's normal) per voxel: the
 /// height (from -w down to -band, in half-voxel steps, with kBandBelow of the face below it and
 /// kBandMinSide voxels on each side) whose model offset = level + slope * height + step *
 /// [height above it] fits best (least squares); taken when the step is kBandMinStep to
@@ -2162,8 +2162,9 @@ std::optional<StepBand> find_step_band(const std::vector<Eigen::Vector2d>& profi
     best_t = beta.z() / std::sqrt(std::max(1e-18, sigma2 * var_step));
     best = StepBand{at, beta.z(), beta.x(), beta.y()};
   }
-  if (!best || best->step < kBandMinStep || best->step > kBandMaxStep || best_t < kBandMinT ||
-      -best->height < w + vs - 1e-9)
+  // (Session 17: a step at the plain band's depth w counts too; until then it had to lie a voxel
+  // deeper, which left the lower part of a 3-4.5 cm desk top's edge over its drawers in R.)
+  if (!best || best->step < kBandMinStep || best->step > kBandMaxStep || best_t < kBandMinT)
     return std::nullopt;
   return best;
 }
@@ -2193,7 +2194,10 @@ std::optional<StepBand> find_step_band(const std::vector<Eigen::Vector2d>& profi
 /// border through such voxels within ceil(depth / voxel_size + 1.5) + 1 layers, and such claims
 /// are exempt from the kMaxOfSide rule (R goes on below the step: it is no narrow face). The
 /// profile leaves out R's voxels more than voxel_slab_band_outlier off R's local plane (session 15:
-/// they are on no two-level face).
+/// they are on no two-level face). A top shorter than kMinTopLength along the crease (the extent
+/// of all its voxels along the crease's direction: a sofa arm's top, a post's) claims no plain
+/// band, only a stepped one (session 17): the face under such a top is as likely the block's own
+/// side (an arm's front, which is no part of the arm's top) as the edge of a slab.
 std::vector<std::uint32_t> move_slab_edges(const Voxels& vx, const SegmentationParams& params,
                                            const Eigen::Vector3f& origin,
                                            std::vector<std::int32_t>& label, int num_ranks) {
@@ -2203,8 +2207,9 @@ std::vector<std::uint32_t> move_slab_edges(const Voxels& vx, const SegmentationP
   constexpr int kLocalHops = 4;
   constexpr double kTopDepth = 0.075;  // metres: T reaches this far behind R's plane
   constexpr double kMinLocalVoxels = 10.0;
-  constexpr double kMaxShare = 3.0;    // a top claiming more than 3 times its points takes none
-  constexpr double kMaxOfSide = 0.25;  // R losing more than a quarter of its points loses none
+  constexpr double kMaxShare = 3.0;      // a top claiming more than 3 times its points takes none
+  constexpr double kMaxOfSide = 0.25;    // R losing more than a quarter of its points loses none
+  constexpr double kMinTopLength = 0.3;  // metres along the crease, or a stepped band only
   const std::size_t nv = vx.size();
   const std::size_t nr = static_cast<std::size_t>(num_ranks);
   const double w = params.voxel_slab_edge;
@@ -2222,6 +2227,18 @@ std::vector<std::uint32_t> move_slab_edges(const Voxels& vx, const SegmentationP
     const auto r = static_cast<std::size_t>(label[c]);
     sums[r].add(pos(static_cast<std::uint32_t>(c)), vx.normal[c].cast<double>());
     points[r] += vx.count[c];
+  }
+  // Each segment's voxels, in voxel order (a top's length along its crease).
+  std::vector<std::uint32_t> seg_begin(nr + 1, 0), seg_voxels;
+  for (std::size_t c = 0; c < nv; ++c)
+    if (label[c] != kNone) ++seg_begin[static_cast<std::size_t>(label[c]) + 1];
+  for (std::size_t r = 0; r < nr; ++r) seg_begin[r + 1] += seg_begin[r];
+  seg_voxels.resize(seg_begin[nr]);
+  {
+    std::vector<std::uint32_t> fill(seg_begin.begin(), seg_begin.end() - 1);
+    for (std::size_t c = 0; c < nv; ++c)
+      if (label[c] != kNone)
+        seg_voxels[fill[static_cast<std::size_t>(label[c])]++] = static_cast<std::uint32_t>(c);
   }
   std::vector<char> side(nr, 0);
   for (std::size_t r = 0; r < nr; ++r)
@@ -2350,6 +2367,18 @@ std::vector<std::uint32_t> move_slab_edges(const Voxels& vx, const SegmentationP
         if (height(c) <= -vs && !(outlier > 0.0 && std::abs(offset(c)) > outlier))
           profile.emplace_back(height(c), offset(c));
       step = find_step_band(profile, w, band, vs);
+    }
+    // No step under a top shorter than kMinTopLength along the crease: no claim.
+    if (!step && along_norm > 0.0) {
+      const Eigen::Vector3d dir = along / along_norm;
+      double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+      for (std::uint32_t k = seg_begin[static_cast<std::size_t>(t)];
+           k < seg_begin[static_cast<std::size_t>(t) + 1]; ++k) {
+        const double a = dir.dot(pos(seg_voxels[k]));
+        lo = std::min(lo, a);
+        hi = std::max(hi, a);
+      }
+      if (hi - lo + vs < kMinTopLength) continue;
     }
     // With a step, R's voxels above it join T, and those within a voxel of it when their offset
     // lies nearer the band's level than the face's below; else the band of depth w.

@@ -251,13 +251,14 @@ TEST(VoxelRegionSplitCut, BadParameter) {
 /// [0.75 - 0.005 front_rows, 0.75]: [0.35, 0.75] unless given, x in [front_x0, front_x1]: the
 /// whole width unless given), points every 5 mm,
 /// noise of +-1 mm along each face's normal, seen from (0.6, -1.6, 1.8).
-Scene slab(int top_rows = 120, float front_x0 = 0.0f, float front_x1 = 1.2f, int front_rows = 80) {
+Scene slab(int top_rows = 120, float front_x0 = 0.0f, float front_x1 = 1.2f, int front_rows = 80,
+           float top_x0 = 0.0f, float top_x1 = 1.2f) {
   Scene s;
   s.sensor_origin = Eigen::Vector3d(0.6, -1.6, 1.8);
   std::uint64_t k = 0;
   for (int i = 0; i < 240; ++i) {
     const float x = 0.0025f + 0.005f * static_cast<float>(i);
-    for (int j = 0; j < top_rows; ++j, ++k)
+    for (int j = 0; j < top_rows && x > top_x0 && x < top_x1; ++j, ++k)
       s.xyz.emplace_back(x, 0.0025f + 0.005f * static_cast<float>(j),
                          0.75f + index_noise(k, 0.001f));
     if (x < front_x0 || x > front_x1) continue;
@@ -607,6 +608,41 @@ TEST(VoxelSlabEdge, NotUnderANarrowTop) {
   }
 }
 
+TEST(VoxelSlabEdge, NotUnderAShortTop) {
+  // A block's top 20 cm long along the crease (a sofa arm's top is 15-26 cm wide in sim/) over a
+  // flush front as wide: the front is as likely the block's own side as the top's edge (an arm's
+  // front is no part of the arm's top), so it keeps its band (session 17). Under a top 40 cm
+  // long (and its front) the band joins the top, as under the 1.2 m slab.
+  for (const float len : {0.2f, 0.4f}) {
+    const float x0 = 0.6f - 0.5f * len, x1 = 0.6f + 0.5f * len;
+    const Scene s = slab(120, x0, x1, 80, x0, x1);
+    const Segmentation seg = segment_scene(s, SegmentationParams::fused_scene());
+    check_coverage(s, seg);
+    const std::int32_t top = majority_segment(s, seg, top_middle);
+    const std::int32_t front = majority_segment(s, seg, front_middle);
+    ASSERT_NE(top, front) << len;
+    EXPECT_GT(front_share_in(s, seg, len < 0.3f ? front : top, 0.72f, 0.735f), 0.9) << len;
+    EXPECT_GT(front_share_in(s, seg, front, 0.36f, 0.70f), 0.98) << len;
+  }
+  // A stepped band still joins a short top: a seat 20 cm long over a band 9 cm tall and 1 cm
+  // proud (the front goes on flush beside the seat).
+  const Scene s = testing::sofa_front(0.01f, 0.09f, 0.5f, 0.7f);
+  const Segmentation seg = segment_scene(s, SegmentationParams::fused_scene());
+  const std::int32_t seat = majority_segment(s, seg, [](const Eigen::Vector3f& x) {
+    return x.z() > 0.445f && x.y() > 0.2f && x.x() > 0.55f && x.x() < 0.65f;
+  });
+  int in = 0, total = 0;
+  for (std::size_t p = 0; p < s.size(); ++p) {
+    const Eigen::Vector3f& x = s.xyz[p];
+    if (x.y() < -0.006f && x.z() > 0.37f && x.z() < 0.44f && x.x() > 0.53f && x.x() < 0.67f) {
+      ++total;
+      in += seg.segment[p] == seat ? 1 : 0;
+    }
+  }
+  ASSERT_GT(total, 100);
+  EXPECT_GT(static_cast<double>(in) / total, 0.9);
+}
+
 TEST(VoxelSlabEdge, NotFromAFaceThatIsANarrowBandItself) {
   // A front only 6 cm tall (the top's edge as a segment of its own, a drawer's rail): its band
   // would be half of it, more than a quarter, so it keeps all of it.
@@ -813,26 +849,44 @@ TEST(VoxelSlabBand, NothingMoreUnderAFlushFront) {
   EXPECT_NE(majority_segment(s, on, seat_middle), majority_segment(s, on, frame_middle));
 }
 
-TEST(VoxelSlabBand, NotUnderTheMinimumStepOrAboveTheDepthRule) {
-  // A band only 2 mm proud, and a band 1 cm proud but only 4 cm tall (less than a voxel deeper
-  // than the plain 3 cm edge): neither is a stepped band, every point keeps its segment of the
-  // option off, and the band's lower part stays with the front.
-  for (const auto& [proud, band] : {std::pair{0.002f, 0.09f}, std::pair{0.01f, 0.04f}}) {
-    const Scene s = sofa_front(proud, band);
-    SegmentationParams prm = SegmentationParams::fused_scene();
-    const Segmentation on = segment_scene(s, prm);
-    prm.voxel_slab_band = 0.0;
-    const Segmentation off = segment_scene(s, prm);
-    EXPECT_EQ(on.segment, off.segment) << proud << " " << band;
-    const std::int32_t front = majority_segment(s, on, frame_middle);
-    EXPECT_GT(front_box_share(s, on, front, 0.35f, 0.85f, 0.45f - band, 0.45f - 0.035f), 0.9)
-        << proud << " " << band;
-  }
+TEST(VoxelSlabBand, NotUnderTheMinimumStep) {
+  // A band only 2 mm proud is no stepped band: every point keeps its segment of the option off,
+  // and the band's lower part stays with the front.
+  const Scene s = sofa_front(0.002f, 0.09f);
+  SegmentationParams prm = SegmentationParams::fused_scene();
+  const Segmentation on = segment_scene(s, prm);
+  prm.voxel_slab_band = 0.0;
+  const Segmentation off = segment_scene(s, prm);
+  EXPECT_EQ(on.segment, off.segment);
+  const std::int32_t front = majority_segment(s, on, frame_middle);
+  EXPECT_GT(front_box_share(s, on, front, 0.35f, 0.85f, 0.36f, 0.415f), 0.9);
   // A band 12 cm tall joins the seat down to its step at the default depth (0.15 m).
   const Scene deep = sofa_front(0.01f, 0.12f);
   const Segmentation seg = segment_scene(deep, SegmentationParams::fused_scene());
   const std::int32_t seat = majority_segment(deep, seg, seat_middle);
   EXPECT_GT(front_box_share(deep, seg, seat, 0.35f, 0.85f, 0.34f, 0.45f), 0.9);
+}
+
+TEST(VoxelSlabBand, ABandJustTallerThanThePlainEdgeJoinsWhole) {
+  // A band 1 cm proud and 4 cm tall (a desk top's edge over its drawers is 2.5-4.5 cm in sim/):
+  // its step lies less than a voxel below the plain edge's 3 cm. Since session 17 such a step
+  // counts and the whole band joins the seat; the plain edge alone (voxel_slab_band = 0) leaves
+  // the band's lowest centimetre with the front. (Until session 16 a step had to lie a voxel
+  // deeper than the plain edge, and this band was left to it.)
+  const Scene s = sofa_front(0.01f, 0.04f);
+  SegmentationParams prm = SegmentationParams::fused_scene();
+  const Segmentation on = segment_scene(s, prm);
+  check_coverage(s, on);
+  const std::int32_t seat = majority_segment(s, on, seat_middle);
+  const std::int32_t front = majority_segment(s, on, frame_middle);
+  ASSERT_NE(seat, front);
+  EXPECT_GT(front_box_share(s, on, seat, 0.35f, 0.85f, 0.41f, 0.42f), 0.9);
+  EXPECT_GT(front_box_share(s, on, front, 0.35f, 0.85f, 0.06f, 0.40f), 0.98);
+  prm.voxel_slab_band = 0.0;
+  const Segmentation off = segment_scene(s, prm);
+  const std::int32_t front_off = majority_segment(s, off, frame_middle);
+  ASSERT_NE(majority_segment(s, off, seat_middle), front_off);
+  EXPECT_GT(front_box_share(s, off, front_off, 0.35f, 0.85f, 0.41f, 0.42f), 0.9);
 }
 
 TEST(VoxelSlabBand, BadParameter) {
