@@ -154,8 +154,8 @@ const Registration kSegment{
       cmd->add_option("--voxel-min-segment-size", o->voxel_min_segment_size,
                       "points (voxels method)");
       cmd->add_option("--slab-edge", o->voxel_slab_edge,
-                      "metres: a top's edge face within this below an up-facing top joins it "
-                      "(voxels method; 0: off)");
+                      "metres: a top's edge face within this below an up-facing top at least "
+                      "30 cm long joins it (voxels method; 0: off)");
       cmd->add_option("--slab-band", o->voxel_slab_band,
                       "metres: a top's front standing proud of the face below it, down to this "
                       "below the top, joins it down to its step (voxels method; 0: off; no "

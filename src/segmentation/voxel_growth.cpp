@@ -571,6 +571,25 @@ bool cut_partition(const Voxels& vx, const std::vector<std::uint32_t>& region,
   return ones >= min_side && n - ones >= min_side;
 }
 
+/// The voxels of each label (0 to nr - 1; kNone left out), in voxel order: those of label r are
+/// voxels[begin[r]] to voxels[begin[r + 1] - 1].
+struct VoxelsByLabel {
+  std::vector<std::uint32_t> begin, voxels;
+};
+VoxelsByLabel voxels_by_label(const std::vector<std::int32_t>& label, std::size_t nr) {
+  VoxelsByLabel out;
+  out.begin.assign(nr + 1, 0);
+  for (const std::int32_t l : label)
+    if (l != kNone) ++out.begin[static_cast<std::size_t>(l) + 1];
+  for (std::size_t r = 0; r < nr; ++r) out.begin[r + 1] += out.begin[r];
+  out.voxels.resize(out.begin[nr]);
+  std::vector<std::uint32_t> fill(out.begin.begin(), out.begin.end() - 1);
+  for (std::size_t c = 0; c < label.size(); ++c)
+    if (label[c] != kNone)
+      out.voxels[fill[static_cast<std::size_t>(label[c])]++] = static_cast<std::uint32_t>(c);
+  return out;
+}
+
 /// Session 6: splits grown regions made of two parallel surfaces (SegmentationParams::
 /// voxel_split_step; docs/segmentation.md, "The voxel method", step 2b), and (session 7,
 /// voxel_split_tilt_deg) a narrow band of crease-tilted normals off a flat region, and (session
@@ -622,17 +641,8 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params, cons
   const std::int64_t min_side_points = params.voxel_min_segment_size;
   // Voxels of each rank, in voxel order.
   const auto nr = static_cast<std::size_t>(num_ranks);
-  std::vector<std::uint32_t> begin(nr + 1, 0);
-  for (std::size_t c = 0; c < nv; ++c)
-    if (label[c] != kNone) ++begin[static_cast<std::size_t>(label[c]) + 1];
-  for (std::size_t r = 0; r < nr; ++r) begin[r + 1] += begin[r];
-  std::vector<std::uint32_t> by_rank(begin[nr]);
-  {
-    std::vector<std::uint32_t> fill(begin.begin(), begin.end() - 1);
-    for (std::size_t c = 0; c < nv; ++c)
-      if (label[c] != kNone)
-        by_rank[fill[static_cast<std::size_t>(label[c])]++] = static_cast<std::uint32_t>(c);
-  }
+  const VoxelsByLabel by_rank = voxels_by_label(label, nr);
+  const std::vector<std::uint32_t>& begin = by_rank.begin;
   struct Work {
     std::vector<std::uint32_t> voxels;
     std::int32_t rank;
@@ -641,9 +651,9 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params, cons
   std::vector<Work> work;
   for (std::size_t r = 0; r < nr; ++r)
     if (begin[r + 1] - begin[r] >= 2 * kMinSideVoxels)
-      work.push_back(
-          {std::vector<std::uint32_t>(by_rank.begin() + begin[r], by_rank.begin() + begin[r + 1]),
-           static_cast<std::int32_t>(r), 0});
+      work.push_back({std::vector<std::uint32_t>(by_rank.voxels.begin() + begin[r],
+                                                 by_rank.voxels.begin() + begin[r + 1]),
+                      static_cast<std::int32_t>(r), 0});
   // Scratch of one thread, indexed by voxel (local: position in the current region, or -1) or by
   // position in the region.
   struct Scratch {
@@ -2228,18 +2238,8 @@ std::vector<std::uint32_t> move_slab_edges(const Voxels& vx, const SegmentationP
     sums[r].add(pos(static_cast<std::uint32_t>(c)), vx.normal[c].cast<double>());
     points[r] += vx.count[c];
   }
-  // Each segment's voxels, in voxel order (a top's length along its crease).
-  std::vector<std::uint32_t> seg_begin(nr + 1, 0), seg_voxels;
-  for (std::size_t c = 0; c < nv; ++c)
-    if (label[c] != kNone) ++seg_begin[static_cast<std::size_t>(label[c]) + 1];
-  for (std::size_t r = 0; r < nr; ++r) seg_begin[r + 1] += seg_begin[r];
-  seg_voxels.resize(seg_begin[nr]);
-  {
-    std::vector<std::uint32_t> fill(seg_begin.begin(), seg_begin.end() - 1);
-    for (std::size_t c = 0; c < nv; ++c)
-      if (label[c] != kNone)
-        seg_voxels[fill[static_cast<std::size_t>(label[c])]++] = static_cast<std::uint32_t>(c);
-  }
+  // Each segment's voxels (a top's length along its crease).
+  const VoxelsByLabel by_segment = voxels_by_label(label, nr);
   std::vector<char> side(nr, 0);
   for (std::size_t r = 0; r < nr; ++r)
     side[r] = sums[r].m >= 3.0 && std::abs(sums[r].fit().normal.dot(up)) <= kSideCos;
@@ -2368,17 +2368,20 @@ std::vector<std::uint32_t> move_slab_edges(const Voxels& vx, const SegmentationP
           profile.emplace_back(height(c), offset(c));
       step = find_step_band(profile, w, band, vs);
     }
-    // No step under a top shorter than kMinTopLength along the crease: no claim.
-    if (!step && along_norm > 0.0) {
+    // No step under a top shorter than kMinTopLength along the crease: no claim. (along_norm >
+    // 0.5: only a guard, as above.)
+    if (!step && along_norm > 0.5) {
       const Eigen::Vector3d dir = along / along_norm;
       double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-      for (std::uint32_t k = seg_begin[static_cast<std::size_t>(t)];
-           k < seg_begin[static_cast<std::size_t>(t) + 1]; ++k) {
-        const double a = dir.dot(pos(seg_voxels[k]));
+      bool long_top = false;
+      for (std::uint32_t k = by_segment.begin[static_cast<std::size_t>(t)];
+           k < by_segment.begin[static_cast<std::size_t>(t) + 1] && !long_top; ++k) {
+        const double a = dir.dot(pos(by_segment.voxels[k]));
         lo = std::min(lo, a);
         hi = std::max(hi, a);
+        long_top = hi - lo + vs >= kMinTopLength;
       }
-      if (hi - lo + vs < kMinTopLength) continue;
+      if (!long_top) continue;
     }
     // With a step, R's voxels above it join T, and those within a voxel of it when their offset
     // lies nearer the band's level than the face's below; else the band of depth w.

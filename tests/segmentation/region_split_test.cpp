@@ -247,10 +247,11 @@ TEST(VoxelRegionSplitCut, BadParameter) {
 // front (another part of the object, the same colour): next to the crease the voxel normals tilt
 // towards the top, so that band is split from the rest of the front.
 
-/// The slab: top (z = 0.75, y in [0, 0.005 top_rows]: 0.6 m unless given) and front (y = 0, z in
-/// [0.75 - 0.005 front_rows, 0.75]: [0.35, 0.75] unless given, x in [front_x0, front_x1]: the
-/// whole width unless given), points every 5 mm,
-/// noise of +-1 mm along each face's normal, seen from (0.6, -1.6, 1.8).
+/// The slab: top (z = 0.75, y in [0, 0.005 top_rows]: 0.6 m unless given, x in (top_x0, top_x1):
+/// the whole width, 1.2 m, unless given) and front (y = 0, z in [0.75 - 0.005 front_rows, 0.75]:
+/// [0.35, 0.75] unless given, x in [front_x0, front_x1]: the whole width unless given), points
+/// every 5 mm (on the same columns x = 2.5 mm + 5 mm i), noise of +-1 mm along each face's
+/// normal, seen from (0.6, -1.6, 1.8).
 Scene slab(int top_rows = 120, float front_x0 = 0.0f, float front_x1 = 1.2f, int front_rows = 80,
            float top_x0 = 0.0f, float top_x1 = 1.2f) {
   Scene s;
@@ -628,9 +629,13 @@ TEST(VoxelSlabEdge, NotUnderAShortTop) {
   // proud (the front goes on flush beside the seat).
   const Scene s = testing::sofa_front(0.01f, 0.09f, 0.5f, 0.7f);
   const Segmentation seg = segment_scene(s, SegmentationParams::fused_scene());
+  check_coverage(s, seg);
   const std::int32_t seat = majority_segment(s, seg, [](const Eigen::Vector3f& x) {
     return x.z() > 0.445f && x.y() > 0.2f && x.x() > 0.55f && x.x() < 0.65f;
   });
+  ASSERT_NE(seat, majority_segment(s, seg, [](const Eigen::Vector3f& x) {
+              return x.y() > -0.004f && x.y() < 0.004f && x.z() > 0.1f && x.z() < 0.3f;
+            }));
   int in = 0, total = 0;
   for (std::size_t p = 0; p < s.size(); ++p) {
     const Eigen::Vector3f& x = s.xyz[p];
@@ -870,8 +875,8 @@ TEST(VoxelSlabBand, NotUnderTheMinimumStep) {
 TEST(VoxelSlabBand, ABandJustTallerThanThePlainEdgeJoinsWhole) {
   // A band 1 cm proud and 4 cm tall (a desk top's edge over its drawers is 2.5-4.5 cm in sim/):
   // its step lies less than a voxel below the plain edge's 3 cm. Since session 17 such a step
-  // counts and the whole band joins the seat; the plain edge alone (voxel_slab_band = 0) leaves
-  // the band's lowest centimetre with the front. (Until session 16 a step had to lie a voxel
+  // counts and the band joins the seat down to its step; the plain edge alone (voxel_slab_band = 0)
+  // leaves the band's lowest centimetre with the front. (Until session 16 a step had to lie a voxel
   // deeper than the plain edge, and this band was left to it.)
   const Scene s = sofa_front(0.01f, 0.04f);
   SegmentationParams prm = SegmentationParams::fused_scene();
@@ -881,6 +886,9 @@ TEST(VoxelSlabBand, ABandJustTallerThanThePlainEdgeJoinsWhole) {
   const std::int32_t front = majority_segment(s, on, frame_middle);
   ASSERT_NE(seat, front);
   EXPECT_GT(front_box_share(s, on, seat, 0.35f, 0.85f, 0.41f, 0.42f), 0.9);
+  // (All of it up to the crease's own voxels: the top 1.5 cm, along the crease, are partly a small
+  // segment of their own.)
+  EXPECT_GT(front_box_share(s, on, seat, 0.35f, 0.85f, 0.41f, 0.435f), 0.9);
   EXPECT_GT(front_box_share(s, on, front, 0.35f, 0.85f, 0.06f, 0.40f), 0.98);
   prm.voxel_slab_band = 0.0;
   const Segmentation off = segment_scene(s, prm);

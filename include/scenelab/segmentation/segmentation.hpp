@@ -304,12 +304,14 @@ struct SegmentationParams {
   /// T's local plane (at most half a voxel above it), reached from the crease through such voxels
   /// (the border voxels and ceil(this / voxel_size) more layers), join T. Then an R that would lose
   /// more than a quarter of its points to all its tops together loses none (it is a narrow face
-  /// itself), and a top whose remaining claims exceed three times its own points takes none. Tuned
+  /// itself), and a top whose remaining claims exceed three times its own points takes none.
+  /// Session 17: a top whose voxels span less than 30 cm along the crease (a sofa arm's top) takes
+  /// no such band, only a stepped one (voxel_slab_band; with that off, nothing). Tuned
   /// on the tuning scenes (0.03 m; 0.045 was worse) and confirmed on the held-out ones, where no
   /// scene lost more than 0.0005 (docs/segmentation.md, step 6). In [0, 0.2).
   double voxel_slab_edge = 0.03;
-  /// Session 13, metres (0 turns it off; no effect when voxel_slab_edge is 0, or below
-  /// voxel_slab_edge + voxel_size): stepped bands, part of the slab edges. A top's front can be
+  /// Session 13, metres (0 turns it off; no effect when voxel_slab_edge is 0, or at or below
+  /// voxel_slab_edge): stepped bands, part of the slab edges. A top's front can be
   /// taller than voxel_slab_edge and stand proud of the face below it: a sofa's seat cushion
   /// fronts (7-12 cm tall in sim/, 1 cm proud of the frame), a desk top's edge over its drawers.
   /// For each crease the slab edges look at, R's voxels in the columns of the border (within a
@@ -317,9 +319,10 @@ struct SegmentationParams {
   /// height below T's plane (the voxels within a voxel of T's plane, mixed at the crease, left
   /// out). It is fitted as a tilted line plus a step at one height, from voxel_slab_edge down to
   /// this depth in half-voxel steps, with 6 cm of the profile below it and 8 voxels on each side;
-  /// the best fit is taken when its step lies at least a voxel deeper than voxel_slab_edge, stands
-  /// 4 mm to 2 cm proud and has a t statistic of at least 5. Then R's voxels in those columns
-  /// above the step (within a voxel of it: those whose offset is nearer the upper level) join T
+  /// the best fit is taken when its step stands 4 mm to 2 cm proud and has a t statistic of at
+  /// least 5 (until session 16 it also had to lie at least a voxel deeper than voxel_slab_edge).
+  /// Then R's voxels in those columns above the step (within a voxel of it: those whose offset is
+  /// nearer the upper level) join T
   /// instead of the plain band, and R keeps no band for being a narrow face (it goes on below the
   /// step); T's three-times cap still applies. 0.15 m: the tuning scenes' sofa cushions are at
   /// most 12 cm, and 0.20 m was worse there (docs/segmentation.md, step 6; docs/results.md,
