@@ -2133,13 +2133,12 @@ constexpr double kBandMaxStep = 0.02;   // metres: deeper is another face, not a
 constexpr double kBandMinT = 5.0;       // the step's t statistic
 constexpr int kBandMinSide = 8;         // voxels above and below the step
 
-/// The step of a band at least `w` and at most `band` below the crease in `profile`, (height
-/// below the top's plane, offset along the face's normal) per voxel: the
-/// height (from -w down to -band, in half-voxel steps, with kBandBelow of the face below it and
-/// kBandMinSide voxels on each side) whose model offset = level + slope * height + step *
-/// [height above it] fits best (least squares); taken when the step is kBandMinStep to
-/// kBandMaxStep proud and its t statistic at least kBandMinT. The slope takes a face's tilt (a
-/// plane fit over both levels tilts towards the step).
+/// The step of a band at least `w` and at most `band` below the crease in `profile`, (height below
+/// the top's plane, offset along the face's normal) per voxel: the height (from -w down to -band,
+/// in half-voxel steps, with kBandBelow of the face below it and kBandMinSide voxels on each side)
+/// whose model offset = level + slope * height + step * [height above it] fits best (least
+/// squares); taken when the step is kBandMinStep to kBandMaxStep proud and its t statistic at least
+/// kBandMinT. The slope takes a face's tilt (a plane fit over both levels tilts towards the step).
 std::optional<StepBand> find_step_band(const std::vector<Eigen::Vector2d>& profile, double w,
                                        double band, double vs) {
   if (profile.empty()) return std::nullopt;

@@ -322,11 +322,10 @@ struct SegmentationParams {
   /// the best fit is taken when its step stands 4 mm to 2 cm proud and has a t statistic of at
   /// least 5 (until session 16 it also had to lie at least a voxel deeper than voxel_slab_edge).
   /// Then R's voxels in those columns above the step (within a voxel of it: those whose offset is
-  /// nearer the upper level) join T
-  /// instead of the plain band, and R keeps no band for being a narrow face (it goes on below the
-  /// step); T's three-times cap still applies. 0.15 m: the tuning scenes' sofa cushions are at
-  /// most 12 cm, and 0.20 m was worse there (docs/segmentation.md, step 6; docs/results.md,
-  /// "Session 13"). In [0, 0.5).
+  /// nearer the upper level) join T instead of the plain band, and R keeps no band for being a
+  /// narrow face (it goes on below the step); T's three-times cap still applies. 0.15 m: the tuning
+  /// scenes' sofa cushions are at most 12 cm, and 0.20 m was worse there (docs/segmentation.md,
+  /// step 6; docs/results.md, "Session 13"). In [0, 0.5).
   double voxel_slab_band = 0.15;
   /// Session 15, metres (0 turns it off): the stepped bands' profile leaves out R's voxels whose
   /// offset from R's plane near the crease (fitted to R's voxels within 4 layers of the border,
