@@ -77,6 +77,14 @@ void run_scenelab(benchmark::State& state, const Scene& s, const SegmentationPar
   state.counters["edges"] = edges;
 }
 
+/// run_scenelab with one parameter at `value` (the rows that measure what one step costs).
+template <class T>
+void run_with(benchmark::State& state, const Scene& s, T SegmentationParams::*field, T value) {
+  SegmentationParams p;
+  p.*field = value;
+  run_scenelab(state, s, p);
+}
+
 void run_pcl(benchmark::State& state, const Scene& s) {
   pcl::PointCloud<pcl::PointXYZRGB>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZRGB>);
   std::vector<std::uint32_t> index;
@@ -137,14 +145,10 @@ BENCHMARK(BM_Scenelab_FusedRoom1M_GraphOnly)
 
 // Session 6: the cost of the split of grown regions (voxel_split_step = 0: off).
 void BM_Scenelab_FusedRoom1M_NoSplit(benchmark::State& state) {
-  SegmentationParams p;
-  p.voxel_split_step = 0.0;
-  run_scenelab(state, fused_room_1m(), p);
+  run_with(state, fused_room_1m(), &SegmentationParams::voxel_split_step, 0.0);
 }
 void BM_Scenelab_SimOffice_NoSplit(benchmark::State& state) {
-  SegmentationParams p;
-  p.voxel_split_step = 0.0;
-  run_scenelab(state, sim_office(), p);
+  run_with(state, sim_office(), &SegmentationParams::voxel_split_step, 0.0);
 }
 BENCHMARK(BM_Scenelab_FusedRoom1M_NoSplit)
     ->Unit(benchmark::kMillisecond)
@@ -157,9 +161,7 @@ BENCHMARK(BM_Scenelab_SimOffice_NoSplit)
 
 // Session 9: the cost of the border points (voxel_border_points = false: off).
 void BM_Scenelab_SimOffice_NoBorderPoints(benchmark::State& state) {
-  SegmentationParams p;
-  p.voxel_border_points = false;
-  run_scenelab(state, sim_office(), p);
+  run_with(state, sim_office(), &SegmentationParams::voxel_border_points, false);
 }
 BENCHMARK(BM_Scenelab_SimOffice_NoBorderPoints)
     ->Unit(benchmark::kMillisecond)
@@ -170,14 +172,11 @@ BENCHMARK(BM_Scenelab_SimOffice_NoBorderPoints)
 // 132 with the default risk limit, 120 with none).
 void BM_Scenelab_SimHome(benchmark::State& state) { run_scenelab(state, sim_home()); }
 void BM_Scenelab_SimHome_NoCap(benchmark::State& state) {
-  SegmentationParams p;
-  p.voxel_max_segments = 0;
-  run_scenelab(state, sim_home(), p);
+  run_with(state, sim_home(), &SegmentationParams::voxel_max_segments, 0);
 }
 void BM_Scenelab_SimHome_HardCap(benchmark::State& state) {
-  SegmentationParams p;
-  p.voxel_max_segments_risk = std::numeric_limits<double>::infinity();
-  run_scenelab(state, sim_home(), p);
+  run_with(state, sim_home(), &SegmentationParams::voxel_max_segments_risk,
+           std::numeric_limits<double>::infinity());
 }
 BENCHMARK(BM_Scenelab_SimHome)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 BENCHMARK(BM_Scenelab_SimHome_NoCap)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
@@ -185,9 +184,7 @@ BENCHMARK(BM_Scenelab_SimHome_HardCap)->Unit(benchmark::kMillisecond)->UseRealTi
 
 // Session 13: the cost of the stepped bands (voxel_slab_band = 0: off), on the same home.
 void BM_Scenelab_SimHome_NoSlabBand(benchmark::State& state) {
-  SegmentationParams p;
-  p.voxel_slab_band = 0.0;
-  run_scenelab(state, sim_home(), p);
+  run_with(state, sim_home(), &SegmentationParams::voxel_slab_band, 0.0);
 }
 BENCHMARK(BM_Scenelab_SimHome_NoSlabBand)
     ->Unit(benchmark::kMillisecond)
@@ -197,14 +194,10 @@ BENCHMARK(BM_Scenelab_SimHome_NoSlabBand)
 // Session 16: the cost of the crease split (voxel_split_crease_deg = 0: off), on the 1M-point room
 // and on the home of BM_Scenelab_SimHome.
 void BM_Scenelab_FusedRoom1M_NoCrease(benchmark::State& state) {
-  SegmentationParams p;
-  p.voxel_split_crease_deg = 0.0;
-  run_scenelab(state, fused_room_1m(), p);
+  run_with(state, fused_room_1m(), &SegmentationParams::voxel_split_crease_deg, 0.0);
 }
 void BM_Scenelab_SimHome_NoCrease(benchmark::State& state) {
-  SegmentationParams p;
-  p.voxel_split_crease_deg = 0.0;
-  run_scenelab(state, sim_home(), p);
+  run_with(state, sim_home(), &SegmentationParams::voxel_split_crease_deg, 0.0);
 }
 BENCHMARK(BM_Scenelab_FusedRoom1M_NoCrease)
     ->Unit(benchmark::kMillisecond)
@@ -218,9 +211,7 @@ BENCHMARK(BM_Scenelab_SimHome_NoCrease)
 // Session 14: the cost of the colour split (voxel_colour_split = 0: off), on the office of
 // BM_Scenelab_SimOffice.
 void BM_Scenelab_SimOffice_NoColourSplit(benchmark::State& state) {
-  SegmentationParams p;
-  p.voxel_colour_split = 0.0;
-  run_scenelab(state, sim_office(), p);
+  run_with(state, sim_office(), &SegmentationParams::voxel_colour_split, 0.0);
 }
 BENCHMARK(BM_Scenelab_SimOffice_NoColourSplit)
     ->Unit(benchmark::kMillisecond)

@@ -803,27 +803,41 @@ double front_box_share(const Scene& s, const Segmentation& seg, std::int32_t id,
   return total > 0 ? static_cast<double>(in) / total : 0.0;
 }
 
-TEST(VoxelSlabBand, ProudBandUnderASeatJoinsItDownToItsStep) {
-  const Scene s = sofa_front(0.01f, 0.09f);
+/// A sofa_front scene segmented with the defaults (deterministically: 1 and 2 threads) and with
+/// the stepped bands off (voxel_slab_band = 0), and in each the segments holding most of the seat's
+/// and the frame's middles.
+struct BandOnOff {
+  Segmentation on, off;
+  std::int32_t seat = kNone, front = kNone, seat_off = kNone, front_off = kNone;
+};
+BandOnOff band_on_and_off(const Scene& s) {
+  BandOnOff r;
   SegmentationParams prm = SegmentationParams::fused_scene();
-  EXPECT_EQ(prm.voxel_slab_band, 0.15);  // on by default (session 13)
-  const Segmentation on = segment_deterministically(s, prm);
-  check_coverage(s, on);
-  const std::int32_t seat = majority_segment(s, on, seat_middle);
-  const std::int32_t front = majority_segment(s, on, frame_middle);
-  ASSERT_NE(seat, front);
-  // The band (9 cm, under the seat) joins the seat, down to its step at z = 0.36.
-  EXPECT_GT(front_box_share(s, on, seat, 0.35f, 0.85f, 0.37f, 0.45f), 0.9);
-  // The frame below the step stays whole, and so does the flush front beside the seat.
-  EXPECT_GT(front_box_share(s, on, front, 0.35f, 0.85f, 0.06f, 0.35f), 0.98);
-  EXPECT_GT(front_box_share(s, on, front, 0.0f, 0.25f, 0.37f, 0.44f), 0.9);
-  EXPECT_GT(front_box_share(s, on, front, 0.95f, 1.2f, 0.37f, 0.44f), 0.9);
-  // Off, only the plain edge (voxel_slab_edge, 3 cm) joins the seat.
+  r.on = segment_deterministically(s, prm);
+  check_coverage(s, r.on);
   prm.voxel_slab_band = 0.0;
-  const Segmentation off = segment_scene(s, prm);
-  const std::int32_t front_off = majority_segment(s, off, frame_middle);
-  ASSERT_NE(majority_segment(s, off, seat_middle), front_off);
-  EXPECT_GT(front_box_share(s, off, front_off, 0.35f, 0.85f, 0.37f, 0.41f), 0.9);
+  r.off = segment_scene(s, prm);
+  r.seat = majority_segment(s, r.on, seat_middle);
+  r.front = majority_segment(s, r.on, frame_middle);
+  r.seat_off = majority_segment(s, r.off, seat_middle);
+  r.front_off = majority_segment(s, r.off, frame_middle);
+  return r;
+}
+
+TEST(VoxelSlabBand, ProudBandUnderASeatJoinsItDownToItsStep) {
+  EXPECT_EQ(SegmentationParams::fused_scene().voxel_slab_band, 0.15);  // on by default (session 13)
+  const Scene s = sofa_front(0.01f, 0.09f);
+  const BandOnOff r = band_on_and_off(s);
+  ASSERT_NE(r.seat, r.front);
+  ASSERT_NE(r.seat_off, r.front_off);
+  // The band (9 cm, under the seat) joins the seat, down to its step at z = 0.36.
+  EXPECT_GT(front_box_share(s, r.on, r.seat, 0.35f, 0.85f, 0.37f, 0.45f), 0.9);
+  // The frame below the step stays whole, and so does the flush front beside the seat.
+  EXPECT_GT(front_box_share(s, r.on, r.front, 0.35f, 0.85f, 0.06f, 0.35f), 0.98);
+  EXPECT_GT(front_box_share(s, r.on, r.front, 0.0f, 0.25f, 0.37f, 0.44f), 0.9);
+  EXPECT_GT(front_box_share(s, r.on, r.front, 0.95f, 1.2f, 0.37f, 0.44f), 0.9);
+  // Off, only the plain edge (voxel_slab_edge, 3 cm) joins the seat.
+  EXPECT_GT(front_box_share(s, r.off, r.front_off, 0.35f, 0.85f, 0.37f, 0.41f), 0.9);
 }
 
 TEST(VoxelSlabBand, AlsoWhenTheBandIsMoreThanAQuarterOfTheFront) {
@@ -844,27 +858,18 @@ TEST(VoxelSlabBand, AlsoWhenTheBandIsMoreThanAQuarterOfTheFront) {
 
 TEST(VoxelSlabBand, NothingMoreUnderAFlushFront) {
   // A flush front (no step): every point keeps the segment it has with the option off.
-  const Scene s = sofa_front(0.0f, 0.09f);
-  SegmentationParams prm = SegmentationParams::fused_scene();
-  const Segmentation on = segment_scene(s, prm);
-  prm.voxel_slab_band = 0.0;
-  const Segmentation off = segment_scene(s, prm);
-  check_coverage(s, on);
-  EXPECT_EQ(on.segment, off.segment);
-  EXPECT_NE(majority_segment(s, on, seat_middle), majority_segment(s, on, frame_middle));
+  const BandOnOff r = band_on_and_off(sofa_front(0.0f, 0.09f));
+  EXPECT_EQ(r.on.segment, r.off.segment);
+  EXPECT_NE(r.seat, r.front);
 }
 
 TEST(VoxelSlabBand, NotUnderTheMinimumStep) {
   // A band only 2 mm proud is no stepped band: every point keeps its segment of the option off,
   // and the band's lower part stays with the front.
   const Scene s = sofa_front(0.002f, 0.09f);
-  SegmentationParams prm = SegmentationParams::fused_scene();
-  const Segmentation on = segment_scene(s, prm);
-  prm.voxel_slab_band = 0.0;
-  const Segmentation off = segment_scene(s, prm);
-  EXPECT_EQ(on.segment, off.segment);
-  const std::int32_t front = majority_segment(s, on, frame_middle);
-  EXPECT_GT(front_box_share(s, on, front, 0.35f, 0.85f, 0.36f, 0.415f), 0.9);
+  const BandOnOff r = band_on_and_off(s);
+  EXPECT_EQ(r.on.segment, r.off.segment);
+  EXPECT_GT(front_box_share(s, r.on, r.front, 0.35f, 0.85f, 0.36f, 0.415f), 0.9);
   // A band 12 cm tall joins the seat down to its step at the default depth (0.15 m).
   const Scene deep = sofa_front(0.01f, 0.12f);
   const Segmentation seg = segment_scene(deep, SegmentationParams::fused_scene());
@@ -879,22 +884,15 @@ TEST(VoxelSlabBand, ABandJustTallerThanThePlainEdgeJoinsWhole) {
   // leaves the band's lowest centimetre with the front. (Until session 16 a step had to lie a voxel
   // deeper than the plain edge, and this band was left to it.)
   const Scene s = sofa_front(0.01f, 0.04f);
-  SegmentationParams prm = SegmentationParams::fused_scene();
-  const Segmentation on = segment_scene(s, prm);
-  check_coverage(s, on);
-  const std::int32_t seat = majority_segment(s, on, seat_middle);
-  const std::int32_t front = majority_segment(s, on, frame_middle);
-  ASSERT_NE(seat, front);
-  EXPECT_GT(front_box_share(s, on, seat, 0.35f, 0.85f, 0.41f, 0.42f), 0.9);
+  const BandOnOff r = band_on_and_off(s);
+  ASSERT_NE(r.seat, r.front);
+  ASSERT_NE(r.seat_off, r.front_off);
+  EXPECT_GT(front_box_share(s, r.on, r.seat, 0.35f, 0.85f, 0.41f, 0.42f), 0.9);
   // (All of it up to the crease's own voxels: the top 1.5 cm, along the crease, are partly a small
   // segment of their own.)
-  EXPECT_GT(front_box_share(s, on, seat, 0.35f, 0.85f, 0.41f, 0.435f), 0.9);
-  EXPECT_GT(front_box_share(s, on, front, 0.35f, 0.85f, 0.06f, 0.40f), 0.98);
-  prm.voxel_slab_band = 0.0;
-  const Segmentation off = segment_scene(s, prm);
-  const std::int32_t front_off = majority_segment(s, off, frame_middle);
-  ASSERT_NE(majority_segment(s, off, seat_middle), front_off);
-  EXPECT_GT(front_box_share(s, off, front_off, 0.35f, 0.85f, 0.41f, 0.42f), 0.9);
+  EXPECT_GT(front_box_share(s, r.on, r.seat, 0.35f, 0.85f, 0.41f, 0.435f), 0.9);
+  EXPECT_GT(front_box_share(s, r.on, r.front, 0.35f, 0.85f, 0.06f, 0.40f), 0.98);
+  EXPECT_GT(front_box_share(s, r.off, r.front_off, 0.35f, 0.85f, 0.41f, 0.42f), 0.9);
 }
 
 TEST(VoxelSlabBand, BadParameter) {
