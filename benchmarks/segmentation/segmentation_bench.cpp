@@ -218,6 +218,31 @@ BENCHMARK(BM_Scenelab_SimOffice_NoColourSplit)
     ->UseRealTime()
     ->Iterations(3);
 
+// Session 19: the cost of the room under the cap (voxel_min_segment_size_under_cap = 0: off): on
+// the home of BM_Scenelab_SimHome (136 segments: over the cap, so both runs after the first merge
+// pass), on the office of BM_Scenelab_SimOffice and on the 1M-point room.
+void BM_Scenelab_SimHome_NoUnderCap(benchmark::State& state) {
+  run_with(state, sim_home(), &SegmentationParams::voxel_min_segment_size_under_cap, 0);
+}
+void BM_Scenelab_SimOffice_NoUnderCap(benchmark::State& state) {
+  run_with(state, sim_office(), &SegmentationParams::voxel_min_segment_size_under_cap, 0);
+}
+void BM_Scenelab_FusedRoom1M_NoUnderCap(benchmark::State& state) {
+  run_with(state, fused_room_1m(), &SegmentationParams::voxel_min_segment_size_under_cap, 0);
+}
+BENCHMARK(BM_Scenelab_SimHome_NoUnderCap)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(3);
+BENCHMARK(BM_Scenelab_SimOffice_NoUnderCap)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(3);
+BENCHMARK(BM_Scenelab_FusedRoom1M_NoUnderCap)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(3);
+
 }  // namespace
 }  // namespace scenelab
 

@@ -33,6 +33,7 @@ struct SegmentOptions {
   std::string method = "auto";  // auto | points | voxels
   double voxel_size = SegmentationParams{}.voxel_size;
   int voxel_min_segment_size = SegmentationParams{}.voxel_min_segment_size;
+  int voxel_min_segment_size_under_cap = SegmentationParams{}.voxel_min_segment_size_under_cap;
   double voxel_slab_edge = SegmentationParams{}.voxel_slab_edge;
   double voxel_slab_band = SegmentationParams{}.voxel_slab_band;
   bool no_border_points = false;
@@ -77,6 +78,7 @@ void run(const SegmentOptions& o) {
   params.method = method;
   params.voxel_size = o.voxel_size;
   params.voxel_min_segment_size = o.voxel_min_segment_size;
+  params.voxel_min_segment_size_under_cap = o.voxel_min_segment_size_under_cap;
   params.voxel_slab_edge = o.voxel_slab_edge;
   params.voxel_slab_band = o.voxel_slab_band;
   params.voxel_border_points = !o.no_border_points;
@@ -118,6 +120,7 @@ void run(const SegmentOptions& o) {
   j["voxels"] = seg.voxels;
   j["merged_points"] = seg.merged_points;
   j["dropped_points"] = seg.dropped_points;
+  j["min_segment_size"] = seg.min_segment_size;
   j["out"] = o.output;
   if (o.as_json) {
     std::cout << j.dump() << "\n";
@@ -153,6 +156,9 @@ const Registration kSegment{
       cmd->add_option("--voxel-size", o->voxel_size, "metres (voxels method)");
       cmd->add_option("--voxel-min-segment-size", o->voxel_min_segment_size,
                       "points (voxels method)");
+      cmd->add_option("--min-segment-size-under-cap", o->voxel_min_segment_size_under_cap,
+                      "points: the smaller minimum segment size used when the result stays "
+                      "within --max-segments (voxels method; 0: off)");
       cmd->add_option("--slab-edge", o->voxel_slab_edge,
                       "metres: a top's edge face within this below an up-facing top at least "
                       "30 cm long joins it (voxels method; 0: off)");

@@ -499,9 +499,11 @@ Segmentation segment_scene(const Scene& scene, const SegmentationParams& params)
     out.voxels = g.voxels;
     out.merged_points = g.merged_points;
     out.dropped_points = g.dropped_points;
+    out.min_segment_size = g.min_segment_size;
     number_segments(f, g.rank, static_cast<std::size_t>(g.num_ranks), out);
     return out;
   }
+  out.min_segment_size = params.min_segment_size;
   out.organized_path = params.use_organized_fast_path && is_organized_single_view(scene);
   normals_for(scene, f, params, out.organized_path, out.normal, out.curvature);
   const std::vector<std::uint32_t> seeds = seed_order(f, out.curvature, params);

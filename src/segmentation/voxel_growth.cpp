@@ -2004,10 +2004,12 @@ struct Absorber {
 ///    are dropped at once.
 void settle_small_segments(const Voxels& vx, const SegmentationParams& params, const Tolerance& tau,
                            const Eigen::Vector3f& origin, std::vector<std::int32_t>& label,
-                           int& num_ranks, VoxelGrowth& out) {
+                           int& num_ranks, VoxelGrowth& out,
+                           const std::vector<char>* chosen = nullptr) {
   const std::size_t nv = vx.size();
   std::vector<std::int64_t> points(static_cast<std::size_t>(num_ranks), 0);
-  for (std::size_t c = 0; c < nv; ++c) points[static_cast<std::size_t>(label[c])] += vx.count[c];
+  for (std::size_t c = 0; c < nv; ++c)
+    if (label[c] != kNone) points[static_cast<std::size_t>(label[c])] += vx.count[c];
   const std::int64_t min_size = params.voxel_min_segment_size;
   const float inv_colour = !vx.colour.empty() && params.voxel_colour_distance > 0.0
                                ? 1.0f / static_cast<float>(params.voxel_colour_distance)
@@ -2017,7 +2019,9 @@ void settle_small_segments(const Voxels& vx, const SegmentationParams& params, c
   std::iota(ab.anchor.begin(), ab.anchor.end(), 0u);
   std::vector<std::uint32_t> small;
   for (std::size_t c = 0; c < nv; ++c)
-    if (points[static_cast<std::size_t>(label[c])] < min_size) {
+    if (label[c] != kNone &&
+        (chosen != nullptr ? (*chosen)[static_cast<std::size_t>(label[c])] != 0
+                           : points[static_cast<std::size_t>(label[c])] < min_size)) {
       ab.settled_round[c] = kUnsettled;
       small.push_back(static_cast<std::uint32_t>(c));
     }
@@ -2567,11 +2571,12 @@ VoxelGrowth grow_voxels(const Scene& scene, const std::vector<std::uint32_t>& va
                       static_cast<float>(params.voxel_step_per_d2)};
   const Eigen::Vector3f origin = vx.centroid[0];
   int num_ranks = 0;
-  std::vector<std::int32_t> label = grow(vx, params, tau, origin, num_ranks);
-  RankPairs apart = split_regions(vx, params, tau, origin, label, num_ranks);
+  std::vector<std::int32_t> grown = grow(vx, params, tau, origin, num_ranks);
+  RankPairs grown_apart = split_regions(vx, params, tau, origin, grown, num_ranks);
   // Each pass returns a union-find parent array over ranks: the voxels take their roots, and so
   // do the kept-apart pairs (dropped voxels, kNone, stay dropped).
-  const auto apply = [&](std::vector<std::uint32_t> parent) {
+  const auto apply = [nv](std::vector<std::int32_t>& label, RankPairs& apart,
+                          std::vector<std::uint32_t> parent) {
     for (std::size_t c = 0; c < nv; ++c)
       if (label[c] != kNone)
         label[c] =
@@ -2581,32 +2586,86 @@ VoxelGrowth grow_voxels(const Scene& scene, const std::vector<std::uint32_t>& va
       y = find_root(parent, y);
     }
   };
-  apply(merge_segments(vx, label, num_ranks, params, tau, origin, apart));
-  settle_small_segments(vx, params, tau, origin, label, num_ranks, out);
-  // The merge pass again: segments that a seam of small-segment voxels kept apart are now
-  // adjacent (dropped voxels take part in no merge).
-  apply(merge_segments(vx, label, num_ranks, params, tau, origin, apart));
-  apply(merge_leftovers(vx, label, num_ranks, params, tau, apart));
-  split_colours(vx, params, label, num_ranks, apart);
-  apply(cap_segments(vx, label, num_ranks, params, tau, apart));
-  out.num_ranks = num_ranks;
-  out.rank.assign(scene.size(), kNone);
-  for (std::size_t s = 0; s < grid.size(); ++s) out.rank[grid.original(s)] = label[grid.cell_of(s)];
-  // Border points before the slab edges: the slab edges are a rule over geometry (a top's edge
-  // face flush with the panel below it belongs to the top), which the plane test would undo.
-  if (params.voxel_border_points)
-    refine_border_points(scene, grid, vx, depth, params, tau, origin, label, out.rank);
-  if (params.voxel_slab_edge > 0.0)
-    for (std::uint32_t c : move_slab_edges(vx, params, origin, label, num_ranks))
-      for (std::uint32_t k = grid.cell_begin(c); k < grid.cell_end(c); ++k)
-        out.rank[grid.original(k)] = label[c];
-  // Segments that the border points took below voxel_min_segment_size give their points away
-  // (emptied_segments.hpp). After the slab edges, so that `whole` holds their moves too.
-  if (params.voxel_border_points) {
-    std::vector<std::int32_t> whole(scene.size(), kNone);
-    for (std::size_t s = 0; s < grid.size(); ++s) whole[grid.original(s)] = label[grid.cell_of(s)];
-    absorb_emptied_segments(whole, num_ranks, params.voxel_min_segment_size, out.rank);
+  apply(grown, grown_apart, merge_segments(vx, grown, num_ranks, params, tau, origin, grown_apart));
+  // Everything after the first merge pass, at the minimum segment size `p` holds. Returns the
+  // number of segments that hold points at the end.
+  const auto finish = [&](const SegmentationParams& p, VoxelGrowth& res) {
+    std::vector<std::int32_t> label = grown;
+    RankPairs apart = grown_apart;
+    int ranks = num_ranks;
+    settle_small_segments(vx, p, tau, origin, label, ranks, res);
+    // The merge pass again: segments that a seam of small-segment voxels kept apart are now
+    // adjacent (dropped voxels take part in no merge).
+    apply(label, apart, merge_segments(vx, label, ranks, p, tau, origin, apart));
+    apply(label, apart, merge_leftovers(vx, label, ranks, p, tau, apart));
+    split_colours(vx, p, label, ranks, apart);
+    apply(label, apart, cap_segments(vx, label, ranks, p, tau, apart));
+    if (p.voxel_min_segment_size < params.voxel_min_segment_size && p.voxel_max_segments > 0) {
+      // Still over the cap: the smallest segments below params' minimum size are absorbed (as
+      // in settle_small_segments), as many as the count is over.
+      std::vector<std::int64_t> points(static_cast<std::size_t>(ranks), 0);
+      for (std::size_t c = 0; c < nv; ++c)
+        if (label[c] != kNone) points[static_cast<std::size_t>(label[c])] += vx.count[c];
+      std::vector<std::pair<std::int64_t, std::int32_t>> small;
+      int count = 0;
+      for (std::size_t r = 0; r < points.size(); ++r) {
+        if (points[r] == 0) continue;
+        ++count;
+        if (points[r] < params.voxel_min_segment_size)
+          small.emplace_back(points[r], static_cast<std::int32_t>(r));
+      }
+      if (count > p.voxel_max_segments) {
+        std::sort(small.begin(), small.end());
+        small.resize(
+            std::min(small.size(), static_cast<std::size_t>(count - p.voxel_max_segments)));
+        std::vector<char> chosen(static_cast<std::size_t>(ranks), 0);
+        for (const auto& [n, r] : small) chosen[static_cast<std::size_t>(r)] = 1;
+        settle_small_segments(vx, params, tau, origin, label, ranks, res, &chosen);
+      }
+    }
+    res.num_ranks = ranks;
+    res.rank.assign(scene.size(), kNone);
+    for (std::size_t q = 0; q < grid.size(); ++q)
+      res.rank[grid.original(q)] = label[grid.cell_of(q)];
+    // Border points before the slab edges: the slab edges are a rule over geometry (a top's edge
+    // face flush with the panel below it belongs to the top), which the plane test would undo.
+    if (p.voxel_border_points)
+      refine_border_points(scene, grid, vx, depth, p, tau, origin, label, res.rank);
+    if (p.voxel_slab_edge > 0.0)
+      for (std::uint32_t c : move_slab_edges(vx, p, origin, label, ranks))
+        for (std::uint32_t k = grid.cell_begin(c); k < grid.cell_end(c); ++k)
+          res.rank[grid.original(k)] = label[c];
+    // Segments that the border points took below the minimum size give their points away
+    // (emptied_segments.hpp). After the slab edges, so that `whole` holds their moves too.
+    if (p.voxel_border_points) {
+      std::vector<std::int32_t> whole(scene.size(), kNone);
+      for (std::size_t q = 0; q < grid.size(); ++q)
+        whole[grid.original(q)] = label[grid.cell_of(q)];
+      absorb_emptied_segments(whole, ranks, p.voxel_min_segment_size, res.rank);
+    }
+    std::vector<char> used(static_cast<std::size_t>(ranks), 0);
+    int segments = 0;
+    for (std::int32_t r : res.rank)
+      if (r != kNone && !used[static_cast<std::size_t>(r)]) {
+        used[static_cast<std::size_t>(r)] = 1;
+        ++segments;
+      }
+    return segments;
+  };
+  // Room under the cap (voxel_min_segment_size_under_cap): the smaller minimum size first; its
+  // result stands when it ends within voxel_max_segments, else the run at voxel_min_segment_size.
+  const int under_cap = params.voxel_min_segment_size_under_cap;
+  if (under_cap > 0 && under_cap < params.voxel_min_segment_size && params.voxel_max_segments > 0) {
+    SegmentationParams roomy = params;
+    roomy.voxel_min_segment_size = under_cap;
+    VoxelGrowth trial = out;
+    if (finish(roomy, trial) <= params.voxel_max_segments) {
+      trial.min_segment_size = under_cap;
+      return trial;
+    }
   }
+  finish(params, out);
+  out.min_segment_size = params.voxel_min_segment_size;
   return out;
 }
 

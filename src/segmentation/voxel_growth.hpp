@@ -21,6 +21,9 @@ struct VoxelGrowth {
   std::size_t voxels = 0;
   std::size_t merged_points = 0;
   std::size_t dropped_points = 0;
+  /// The minimum segment size the result was made at (voxel_min_segment_size_under_cap when
+  /// that run ended within the cap, else voxel_min_segment_size).
+  int min_segment_size = 0;
 };
 
 /// valid: the finite points (ascending); camera and depth: per point (all points). normal and

@@ -210,6 +210,31 @@ TEST(CliSegment, MaxSegments) {
   }
 }
 
+TEST(CliSegment, MinSegmentSizeUnderCap) {
+  test::TempDir dir;
+  auto [in, opts, fused, prm] = voxel_cli_room(dir);
+  // Segments of 10 points under the cap, of 30 otherwise: the CLI's labels and reported size are
+  // segment_scene's with them; with the option at 0, the size is 30.
+  for (const int under : {10, 0}) {
+    const fs::path out = dir.path() / ("a" + std::to_string(under));
+    const CliResult r = run_cli("segment " + in + " --out '" + out.string() + opts +
+                                " --min-segment-size-under-cap " + std::to_string(under));
+    ASSERT_EQ(r.code, 0) << r.err;
+    prm.voxel_min_segment_size_under_cap = under;
+    const Segmentation seg = segment_scene(fused, prm);
+    EXPECT_EQ(read_scene_bundle(out).segment, seg.segment) << under;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["min_segment_size"].get<int>(), seg.min_segment_size) << under;
+    EXPECT_EQ(j["segments"].get<int>(), seg.num_segments) << under;
+    if (under == 0) {
+      EXPECT_EQ(seg.min_segment_size, 30);
+    }
+  }
+  const CliResult r = run_cli("segment " + in + " --out '" + (dir.path() / "b").string() + opts +
+                              " --min-segment-size-under-cap -1");
+  expect_one_line_error(r, "voxel_min_segment_size_under_cap", dir.path() / "b");
+}
+
 TEST(CliSegment, ColourRatio) {
   // A dark grey and a black part of one floor (testing::two_tone_floor) as a plain PCD: one
   // segment without the ratio tests, two with both (the default; either alone gives one).

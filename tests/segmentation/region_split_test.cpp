@@ -305,6 +305,9 @@ double share_with_front_middle(const Scene& s, const Segmentation& seg, float z0
 TEST(VoxelRegionSplitTilt, BandOfTiltedNormalsUnderACreaseIsSplit) {
   const Scene s = slab();
   SegmentationParams prm = SegmentationParams::fused_scene();
+  // At the classic minimum segment size: under the cap (the default) this small scene keeps
+  // pieces of 100-300 points as segments of their own (docs/segmentation.md, step 4b).
+  prm.voxel_min_segment_size_under_cap = 0;
   EXPECT_EQ(prm.voxel_split_tilt_deg, 0.0);  // off by default (session 7)
   prm.voxel_slab_edge = 0.0;                 // which would move that band to the top
   prm.voxel_split_tilt_deg = 8.0;
@@ -751,7 +754,11 @@ TEST(VoxelSlabEdge, NotForATopWithFewerThanAThirdOfItsClaimsPoints) {
   const auto top_of = [](const Eigen::Vector3f& x) { return x.z() > 0.745f && x.y() > 0.05f; };
   for (const float step : {0.015f, 0.005f}) {
     const Scene s = scene(step);
-    const Segmentation seg = segment_scene(s, SegmentationParams::fused_scene());
+    SegmentationParams prm = SegmentationParams::fused_scene();
+    // At the classic minimum segment size: under the cap (the default) this small scene keeps
+    // pieces of 100-300 points as segments of their own (docs/segmentation.md, step 4b).
+    prm.voxel_min_segment_size_under_cap = 0;
+    const Segmentation seg = segment_scene(s, prm);
     check_coverage(s, seg);
     const std::int32_t top = majority_segment(s, seg, top_of);
     const std::int32_t front = majority_segment(s, seg, front_middle);
@@ -813,6 +820,9 @@ struct BandOnOff {
 BandOnOff band_on_and_off(const Scene& s) {
   BandOnOff r;
   SegmentationParams prm = SegmentationParams::fused_scene();
+  // At the classic minimum segment size: under the cap (the default) this small scene keeps
+  // pieces of 100-300 points as segments of their own (docs/segmentation.md, step 4b).
+  prm.voxel_min_segment_size_under_cap = 0;
   r.on = segment_deterministically(s, prm);
   check_coverage(s, r.on);
   prm.voxel_slab_band = 0.0;
@@ -1004,6 +1014,7 @@ TEST(VoxelColourSplit, NoSideBelowTheMinimumSizeStays) {
     }
   }
   SegmentationParams prm = SegmentationParams::fused_scene();
+  prm.voxel_min_segment_size_under_cap = 0;  // the minimum sizes below are the only ones
   auto run = [&](double split, int min_size) {
     prm.voxel_colour_split = split;
     prm.voxel_min_segment_size = min_size;

@@ -512,6 +512,9 @@ TEST(VoxelSegmentation, BorderPointsFollowTheCreaseAndTheColourEdge) {
   // holds floor points and flap points both (up to 1.25 cm from the crease).
   std::size_t flap = 0;
   SegmentationParams prm = SegmentationParams::fused_scene();
+  // At the classic minimum segment size: under the cap (the default) this small scene keeps
+  // pieces of 100-300 points as segments of their own (docs/segmentation.md, step 4b).
+  prm.voxel_min_segment_size_under_cap = 0;
   const Scene red = floor_with_flap(Rgb{200, 40, 40}, flap);
   const std::size_t flap_begin = red.size() - flap;
   prm.voxel_border_points = false;
@@ -938,6 +941,86 @@ TEST(VoxelSegmentation, SegmentCapJoinsTheLeastRiskyFirst) {
                             return p;
                           }())
                 .num_segments);
+}
+
+/// A grey floor (1.2 m x 1.2 m, a point every 5 mm) with flush rectangular patches of five
+/// colours, far apart and aligned with the 1.5 cm voxels (three points per voxel side): 144, 180,
+/// 225, 252 and 270 points (below voxel_min_segment_size, above
+/// voxel_min_segment_size_under_cap); with `big`, a sixth of 648. `at`: the centre point of each
+/// patch, smallest first.
+Scene floor_with_small_patches(bool big, std::vector<std::size_t>& at) {
+  Scene s = testing::two_tone_floor(Eigen::Vector3f(120, 120, 120), Eigen::Vector3f(120, 120, 120));
+  struct Patch {
+    int i0, j0, wi, wj;
+    Rgb colour;
+  };
+  std::vector<Patch> patches = {{21, 21, 12, 12, Rgb{200, 40, 40}},
+                                {81, 21, 12, 15, Rgb{40, 180, 40}},
+                                {150, 21, 15, 15, Rgb{40, 40, 200}},
+                                {21, 120, 12, 21, Rgb{220, 200, 40}},
+                                {99, 120, 15, 18, Rgb{200, 40, 200}}};
+  if (big) patches.push_back({171, 171, 24, 27, Rgb{40, 200, 200}});
+  at.clear();
+  for (const Patch& q : patches) {
+    for (int i = q.i0; i < q.i0 + q.wi; ++i)
+      for (int j = q.j0; j < q.j0 + q.wj; ++j)
+        s.rgb[static_cast<std::size_t>(240 * i + j)] = q.colour;
+    at.push_back(static_cast<std::size_t>(240 * (q.i0 + q.wi / 2) + q.j0 + q.wj / 2));
+  }
+  return s;
+}
+
+TEST(VoxelSegmentation, SmallSegmentsStayWhileTheCountIsUnderTheCap) {
+  std::vector<std::size_t> at;
+  const Scene s = floor_with_small_patches(false, at);
+  SegmentationParams prm = SegmentationParams::fused_scene();
+  EXPECT_EQ(prm.voxel_min_segment_size_under_cap, 100);  // on by default (session 19)
+  const auto own = [&](const Segmentation& seg) {
+    std::vector<bool> o;
+    for (std::size_t p : at) o.push_back(seg.segment[p] != seg.segment[0]);
+    return o;
+  };
+  // Six segments are within the cap: every patch is a segment of its own.
+  const Segmentation on = segment_scene(s, prm);
+  check_coverage(s, on);
+  EXPECT_EQ(on.num_segments, 6);
+  EXPECT_EQ(on.min_segment_size, 100);
+  EXPECT_EQ(own(on), std::vector<bool>(5, true));
+  for (std::size_t p : at) {
+    EXPECT_LT(on.segment_size[static_cast<std::size_t>(on.segment[p])], 300);
+  }
+  // At the classic minimum size alone, the floor absorbs them.
+  prm.voxel_min_segment_size_under_cap = 0;
+  const Segmentation classic = segment_scene(s, prm);
+  EXPECT_EQ(classic.num_segments, 1);
+  EXPECT_EQ(classic.min_segment_size, 300);
+  // Two over a cap of four that the cap's own joins cannot meet (risk limit 0: no join): the
+  // two smallest patches are absorbed, the others stay.
+  prm.voxel_min_segment_size_under_cap = 100;
+  prm.voxel_max_segments = 4;
+  prm.voxel_max_segments_risk = 0.0;
+  const Segmentation budget = segment_scene(s, prm);
+  check_coverage(s, budget);
+  EXPECT_EQ(budget.num_segments, 4);
+  EXPECT_EQ(budget.min_segment_size, 100);
+  EXPECT_EQ(own(budget), (std::vector<bool>{false, false, true, true, true}));
+  // A patch of 648 points is not absorbed: with a cap of one the run under the cap ends with
+  // two segments, so the result is the classic run's, label for label (here the two runs would
+  // give the same labels: the size says which one stands).
+  const Scene s2 = floor_with_small_patches(true, at);
+  prm.voxel_max_segments = 1;
+  const Segmentation fallback = segment_scene(s2, prm);
+  SegmentationParams off = prm;
+  off.voxel_min_segment_size_under_cap = 0;
+  const Segmentation classic2 = segment_scene(s2, off);
+  EXPECT_EQ(classic2.num_segments, 2);
+  EXPECT_EQ(fallback.segment, classic2.segment);
+  EXPECT_EQ(fallback.min_segment_size, 300);
+  // 300 or more (>= voxel_min_segment_size) is off too; negative values are rejected.
+  prm.voxel_min_segment_size_under_cap = 300;
+  EXPECT_EQ(segment_scene(s2, prm).segment, classic2.segment);
+  prm.voxel_min_segment_size_under_cap = -1;
+  EXPECT_THROW(segment_scene(s2, prm), InvalidArgument);
 }
 
 /// Flush patches on the floor of floor_with_cut_off_piece: a blue mat (60 x 60 points) holding a

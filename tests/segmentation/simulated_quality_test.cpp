@@ -172,16 +172,16 @@ TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
       pooled_points += static_cast<double>(q.points);
       ++scenes;
       if (custom) continue;
-      // Regression floors, per scene 0.01 below the measured pure-point share (session 9, with
-      // the border points: office 0.976, 0.967, 0.977; home 0.9415, 0.958, 0.921: target 0.95;
-      // session 8 office 0.972, 0.966, 0.973, home 0.943, 0.958, 0.924) and UE (<= 0.047);
+      // Regression floors, per scene 0.01 below the measured pure-point share (session 19, with
+      // the room under the cap: office 0.982, 0.981, 0.978; home 0.947, 0.961, 0.939: target
+      // 0.95; session 9 office 0.976, 0.967, 0.977, home 0.9415, 0.958, 0.921) and UE (<= 0.047);
       // segment counts measured 49-137 (target 30-120; home 1 is above it: 138 before the
       // segment cap of session 10, 132 in session 13, 137 with the colour split of session 14, 136
       // in session 15; office 3 121 in session 15).
       // With the tilt band
       // (SCENELAB_SIM_SPLIT_TILT=8, off by default) more segments: docs/results.md.
       const bool office = std::string(kind) == "office";
-      const double measured[2][3] = {{0.976, 0.967, 0.977}, {0.941, 0.958, 0.921}};
+      const double measured[2][3] = {{0.982, 0.981, 0.977}, {0.946, 0.961, 0.939}};
       EXPECT_GE(q.pure_point_fraction, measured[office ? 0 : 1][seed - 1] - 0.01)
           << kind << " seed " << seed;
       EXPECT_LT(q.under_segmentation_error, 0.055) << kind << " seed " << seed;
@@ -191,8 +191,8 @@ TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
   std::cout << "mean pure-point share " << sum_pure / scenes << ", pooled over the scenes' points "
             << pooled_pure / pooled_points << "\n";
   if (!custom) {
-    EXPECT_GE(sum_pure / scenes, 0.951);  // measured 0.9567 (session 9; session 8: 0.9563)
-    EXPECT_GE(pooled_pure / pooled_points, 0.951);  // measured 0.9568 (target 0.95)
+    EXPECT_GE(sum_pure / scenes, 0.955);  // measured 0.9647 (session 19; session 9: 0.9567)
+    EXPECT_GE(pooled_pure / pooled_points, 0.955);  // measured 0.9649 (target 0.95)
   }
 }
 

@@ -146,6 +146,15 @@ struct SegmentationParams {
   /// voxel_absorb_score for the merge_then_* order; drop: their points get kNone). The border
   /// points come later and may take a segment below this size again, or take all its points.
   int voxel_min_segment_size = 300;
+  /// Room under the cap (session 19): the whole pipeline after the first merge pass is first run
+  /// with this minimum segment size instead (100: small pieces of other parts are kept as
+  /// segments rather than absorbed into their neighbours); when that run ends with more than
+  /// voxel_max_segments segments, its smallest segments below voxel_min_segment_size are first
+  /// absorbed, as many as the count is over, and when it still ends over the cap, the run at
+  /// voxel_min_segment_size is the result. So a scene gets the smaller minimum size only if its
+  /// count stays within the cap. 0 (or a value >= voxel_min_segment_size, or no cap) turns it
+  /// off. Costs a second run of those steps on the scenes that end over the cap.
+  int voxel_min_segment_size_under_cap = 100;
   /// Absorption of small segments' voxels, first pass: a voxel x joins an adjacent large segment S
   /// through its settled neighbour t only when |n_S . (x - a_t)| / tau(d) + max(|colour -
   /// colour_t|, |colour - colour_a_t|) / voxel_colour_distance is below this, a_t being t's
@@ -452,6 +461,10 @@ struct Segmentation {
   bool organized_path = false;     ///< the image-neighbourhood fast path was used
   GrowthMethod method = GrowthMethod::points;  ///< the method that ran (never automatic)
   std::size_t voxels = 0;                      ///< voxel method: occupied voxels
+  /// The minimum segment size the result was made at: the points method's min_segment_size; the
+  /// voxel method's voxel_min_segment_size_under_cap when that run ended within
+  /// voxel_max_segments, else voxel_min_segment_size.
+  int min_segment_size = 0;
   /// Per segment: the rank at which region growing created it (0 first). Segments that were
   /// kept although small keep their rank; used by tests of the growth rule.
   std::vector<int> growth_rank;

@@ -104,6 +104,8 @@ inline void validate(const SegmentationParams& params) {
   if (params.voxel_step_ancestors < 0) fail("voxel_step_ancestors", "must be >= 0");
   if (!(params.voxel_absorb_score >= 0.0)) fail("voxel_absorb_score", "must be >= 0");
   if (params.voxel_min_segment_size < 1) fail("voxel_min_segment_size", "must be at least 1");
+  if (params.voxel_min_segment_size_under_cap < 0)
+    fail("voxel_min_segment_size_under_cap", "must be >= 0 (0: off)");
   if (params.voxel_leftover_size < 0) fail("voxel_leftover_size", "must be >= 0 (0: off)");
   if (!(params.voxel_leftover_ratio >= 1.0) || !std::isfinite(params.voxel_leftover_ratio))
     fail("voxel_leftover_ratio", "must be finite and >= 1");
