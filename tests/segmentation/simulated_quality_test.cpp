@@ -17,6 +17,7 @@
 // SCENELAB_SIM_BORDER_KEEP=<cost> with voxel_border_colour_weight and voxel_border_keep,
 // SCENELAB_SIM_MAX_SEGMENTS=<count> (0: no cap) and SCENELAB_SIM_MAX_SEGMENTS_RISK=<share> (inf: a
 // hard cap) with the segment cap, SCENELAB_SIM_MIN_SIZE=<points> with voxel_min_segment_size,
+// SCENELAB_SIM_MIN_SIZE_UNDER_CAP=<points> (0: off) with voxel_min_segment_size_under_cap,
 // SCENELAB_SIM_COLOUR_RATIO=<ratio> and SCENELAB_SIM_MERGE_COLOUR_RATIO=<ratio> (0: off) with the
 // brightness ratio tests; SCENELAB_SIM_COLOUR_SPLIT=<distance> (0: off) with voxel_colour_split,
 // SCENELAB_SIM_COLOUR_SPLIT_CHROMA=<distance> (0: off) with voxel_colour_split_chroma,
@@ -109,6 +110,7 @@ TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
   override_from_env("SCENELAB_SIM_LEFTOVER_FLUSH", params.voxel_leftover_flush_size);  // points
   override_from_env("SCENELAB_SIM_MAX_SEGMENTS", params.voxel_max_segments);           // 0: no cap
   override_from_env("SCENELAB_SIM_MIN_SIZE", params.voxel_min_segment_size);
+  override_from_env("SCENELAB_SIM_MIN_SIZE_UNDER_CAP", params.voxel_min_segment_size_under_cap);
   override_from_env("SCENELAB_SIM_MAX_SEGMENTS_RISK", params.voxel_max_segments_risk);
   override_from_env("SCENELAB_SIM_COLOUR_RATIO", params.voxel_colour_ratio);
   override_from_env("SCENELAB_SIM_MERGE_COLOUR_RATIO", params.voxel_merge_colour_ratio);
