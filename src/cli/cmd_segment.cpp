@@ -156,7 +156,7 @@ const Registration kSegment{
       cmd->add_option("--voxel-size", o->voxel_size, "metres (voxels method)");
       cmd->add_option("--voxel-min-segment-size", o->voxel_min_segment_size,
                       "points (voxels method)");
-      cmd->add_option("--min-segment-size-under-cap", o->voxel_min_segment_size_under_cap,
+      cmd->add_option("--voxel-min-segment-size-under-cap", o->voxel_min_segment_size_under_cap,
                       "points: the smaller minimum segment size used when the result stays "
                       "within --max-segments (voxels method; 0: off)");
       cmd->add_option("--slab-edge", o->voxel_slab_edge,

@@ -2614,13 +2614,21 @@ VoxelGrowth grow_voxels(const Scene& scene, const std::vector<std::uint32_t>& va
         if (points[r] < params.voxel_min_segment_size)
           small.emplace_back(points[r], static_cast<std::int32_t>(r));
       }
-      if (count > p.voxel_max_segments) {
+      // (Only when nothing was dropped: the absorption treats every voxel outside `chosen` as a
+      // settled one of a segment. Under merge_then_drop a dropped speck sends the scene to the
+      // classic run instead.)
+      const bool dropped =
+          std::any_of(label.begin(), label.end(), [](std::int32_t l) { return l == kNone; });
+      if (count > p.voxel_max_segments && !dropped) {
         std::sort(small.begin(), small.end());
         small.resize(
             std::min(small.size(), static_cast<std::size_t>(count - p.voxel_max_segments)));
         std::vector<char> chosen(static_cast<std::size_t>(ranks), 0);
         for (const auto& [n, r] : small) chosen[static_cast<std::size_t>(r)] = 1;
-        settle_small_segments(vx, params, tau, origin, label, ranks, res, &chosen);
+        // Every chosen segment is absorbed: no cluster of them becomes a segment again.
+        SegmentationParams absorb_all = params;
+        absorb_all.voxel_min_segment_size = std::numeric_limits<int>::max();
+        settle_small_segments(vx, absorb_all, tau, origin, label, ranks, res, &chosen);
       }
     }
     res.num_ranks = ranks;

@@ -218,7 +218,7 @@ TEST(CliSegment, MinSegmentSizeUnderCap) {
   for (const int under : {10, 0}) {
     const fs::path out = dir.path() / ("a" + std::to_string(under));
     const CliResult r = run_cli("segment " + in + " --out '" + out.string() + opts +
-                                " --min-segment-size-under-cap " + std::to_string(under));
+                                " --voxel-min-segment-size-under-cap " + std::to_string(under));
     ASSERT_EQ(r.code, 0) << r.err;
     prm.voxel_min_segment_size_under_cap = under;
     const Segmentation seg = segment_scene(fused, prm);
@@ -226,12 +226,10 @@ TEST(CliSegment, MinSegmentSizeUnderCap) {
     const auto j = nlohmann::json::parse(r.out);
     EXPECT_EQ(j["min_segment_size"].get<int>(), seg.min_segment_size) << under;
     EXPECT_EQ(j["segments"].get<int>(), seg.num_segments) << under;
-    if (under == 0) {
-      EXPECT_EQ(seg.min_segment_size, 30);
-    }
+    EXPECT_EQ(seg.min_segment_size, under == 0 ? 30 : 10) << under;
   }
   const CliResult r = run_cli("segment " + in + " --out '" + (dir.path() / "b").string() + opts +
-                              " --min-segment-size-under-cap -1");
+                              " --voxel-min-segment-size-under-cap -1");
   expect_one_line_error(r, "voxel_min_segment_size_under_cap", dir.path() / "b");
 }
 

@@ -305,7 +305,7 @@ double share_with_front_middle(const Scene& s, const Segmentation& seg, float z0
 TEST(VoxelRegionSplitTilt, BandOfTiltedNormalsUnderACreaseIsSplit) {
   const Scene s = slab();
   SegmentationParams prm = SegmentationParams::fused_scene();
-  // At the classic minimum segment size: under the cap (the default) this small scene keeps
+  // At the classic minimum segment size: under the cap (the default) these small scenes can keep
   // pieces of 100-300 points as segments of their own (docs/segmentation.md, step 4b).
   prm.voxel_min_segment_size_under_cap = 0;
   EXPECT_EQ(prm.voxel_split_tilt_deg, 0.0);  // off by default (session 7)
@@ -755,8 +755,8 @@ TEST(VoxelSlabEdge, NotForATopWithFewerThanAThirdOfItsClaimsPoints) {
   for (const float step : {0.015f, 0.005f}) {
     const Scene s = scene(step);
     SegmentationParams prm = SegmentationParams::fused_scene();
-    // At the classic minimum segment size: under the cap (the default) this small scene keeps
-    // pieces of 100-300 points as segments of their own (docs/segmentation.md, step 4b).
+    // At the classic minimum segment size: under the cap (the default) these small scenes can
+    // keep pieces of 100-300 points as segments of their own (docs/segmentation.md, step 4b).
     prm.voxel_min_segment_size_under_cap = 0;
     const Segmentation seg = segment_scene(s, prm);
     check_coverage(s, seg);
@@ -820,7 +820,7 @@ struct BandOnOff {
 BandOnOff band_on_and_off(const Scene& s) {
   BandOnOff r;
   SegmentationParams prm = SegmentationParams::fused_scene();
-  // At the classic minimum segment size: under the cap (the default) this small scene keeps
+  // At the classic minimum segment size: under the cap (the default) these small scenes can keep
   // pieces of 100-300 points as segments of their own (docs/segmentation.md, step 4b).
   prm.voxel_min_segment_size_under_cap = 0;
   r.on = segment_deterministically(s, prm);

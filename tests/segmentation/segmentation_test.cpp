@@ -512,7 +512,7 @@ TEST(VoxelSegmentation, BorderPointsFollowTheCreaseAndTheColourEdge) {
   // holds floor points and flap points both (up to 1.25 cm from the crease).
   std::size_t flap = 0;
   SegmentationParams prm = SegmentationParams::fused_scene();
-  // At the classic minimum segment size: under the cap (the default) this small scene keeps
+  // At the classic minimum segment size: under the cap (the default) these small scenes can keep
   // pieces of 100-300 points as segments of their own (docs/segmentation.md, step 4b).
   prm.voxel_min_segment_size_under_cap = 0;
   const Scene red = floor_with_flap(Rgb{200, 40, 40}, flap);
@@ -1016,9 +1016,32 @@ TEST(VoxelSegmentation, SmallSegmentsStayWhileTheCountIsUnderTheCap) {
   EXPECT_EQ(classic2.num_segments, 2);
   EXPECT_EQ(fallback.segment, classic2.segment);
   EXPECT_EQ(fallback.min_segment_size, 300);
-  // 300 or more (>= voxel_min_segment_size) is off too; negative values are rejected.
-  prm.voxel_min_segment_size_under_cap = 300;
-  EXPECT_EQ(segment_scene(s2, prm).segment, classic2.segment);
+  // Under merge_then_drop, a speck dropped in the run under the cap (five points 1 m above the
+  // floor, beyond voxel_merge_radius) leaves no absorption over the cap: that run ends at six
+  // segments, over the cap of four, so the classic run stands (the speck dropped there too).
+  Scene specked = s;
+  for (int k = 0; k < 5; ++k) {
+    specked.xyz.emplace_back(0.6f + 0.004f * static_cast<float>(k), 0.6f, 1.0f);
+    specked.rgb.push_back(Rgb{120, 120, 120});
+  }
+  SegmentationParams drop = prm;
+  drop.small_segment_policy = SmallSegmentPolicy::merge_then_drop;
+  drop.voxel_max_segments = 4;
+  const Segmentation dropped = segment_scene(specked, drop);
+  EXPECT_EQ(dropped.min_segment_size, 300);
+  EXPECT_EQ(dropped.num_segments, 1);
+  EXPECT_EQ(dropped.dropped_points, 5u);
+  // 300 or more (>= voxel_min_segment_size) is off too: the patches are absorbed within the
+  // default cap; negative values are rejected.
+  prm.voxel_max_segments = SegmentationParams{}.voxel_max_segments;
+  prm.voxel_max_segments_risk = SegmentationParams{}.voxel_max_segments_risk;
+  for (const int size : {300, 400}) {
+    prm.voxel_min_segment_size_under_cap = size;
+    const Segmentation off_again = segment_scene(s, prm);
+    EXPECT_EQ(off_again.num_segments, 1) << size;
+    EXPECT_EQ(off_again.min_segment_size, 300) << size;
+    EXPECT_EQ(off_again.segment, classic.segment) << size;
+  }
   prm.voxel_min_segment_size_under_cap = -1;
   EXPECT_THROW(segment_scene(s2, prm), InvalidArgument);
 }

@@ -175,9 +175,10 @@ TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
       ++scenes;
       if (custom) continue;
       // Regression floors, per scene 0.01 below the measured pure-point share (session 19, with
-      // the room under the cap: office 0.982, 0.981, 0.978; home 0.947, 0.961, 0.939: target
-      // 0.95; session 9 office 0.976, 0.967, 0.977, home 0.9415, 0.958, 0.921) and UE (<= 0.047);
-      // segment counts measured 49-137 (target 30-120; home 1 is above it: 138 before the
+      // the room under the cap: office 0.9823, 0.9812, 0.9778; home 0.9468, 0.9611, 0.9392:
+      // target 0.95; session 9 office 0.976, 0.967, 0.977, home 0.9415, 0.958, 0.921) and UE
+      // (<= 0.047); segment counts measured 69-136 in session 19 (49-137 before; target 30-120;
+      // home 1 is above it: 138 before the
       // segment cap of session 10, 132 in session 13, 137 with the colour split of session 14, 136
       // in session 15; office 3 121 in session 15).
       // With the tilt band

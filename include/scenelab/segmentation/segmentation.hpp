@@ -60,7 +60,8 @@ enum class GrowthMethod {
   /// the normal below the noise-scaled tolerance tau(d)); grown regions made of two parallel
   /// surfaces a small step apart are split (voxel_split_step); then adjacent segments with
   /// compatible planes and a step-free border are merged, and segments below
-  /// voxel_min_segment_size points are absorbed into their neighbours (small_segment_policy);
+  /// voxel_min_segment_size points (voxel_min_segment_size_under_cap where the count stays within
+  /// voxel_max_segments) are absorbed into their neighbours (small_segment_policy);
   /// segments still below voxel_leftover_size join a same-colour neighbour (the leftover merge);
   /// segments of two colours that meet at a sharp edge are cut in two, and each side once more
   /// (voxel_colour_split);
@@ -145,15 +146,19 @@ struct SegmentationParams {
   /// Segments with fewer points are handled by small_segment_policy, at voxel level (see
   /// voxel_absorb_score for the merge_then_* order; drop: their points get kNone). The border
   /// points come later and may take a segment below this size again, or take all its points.
+  /// Where the count allows, voxel_min_segment_size_under_cap replaces it after the first merge
+  /// pass (in the absorption, the colour split's sides and the emptied segments).
   int voxel_min_segment_size = 300;
   /// Room under the cap (session 19): the whole pipeline after the first merge pass is first run
   /// with this minimum segment size instead (100: small pieces of other parts are kept as
-  /// segments rather than absorbed into their neighbours); when that run ends with more than
-  /// voxel_max_segments segments, its smallest segments below voxel_min_segment_size are first
-  /// absorbed, as many as the count is over, and when it still ends over the cap, the run at
-  /// voxel_min_segment_size is the result. So a scene gets the smaller minimum size only if its
-  /// count stays within the cap. 0 (or a value >= voxel_min_segment_size, or no cap) turns it
-  /// off. Costs a second run of those steps on the scenes that end over the cap.
+  /// segments rather than absorbed into their neighbours). When that run still holds more than
+  /// voxel_max_segments segments after the segment cap, its smallest segments below
+  /// voxel_min_segment_size are absorbed, as many as it is over (not when merge_then_drop has
+  /// dropped voxels); when its final count is over the cap, the run at voxel_min_segment_size is
+  /// the result. So a scene gets the smaller minimum size only if its count stays within the cap
+  /// (Segmentation::min_segment_size says which run stands). 0 (or a value >=
+  /// voxel_min_segment_size, or no cap) turns it off. Costs a second run of those steps on the
+  /// scenes that end over the cap.
   int voxel_min_segment_size_under_cap = 100;
   /// Absorption of small segments' voxels, first pass: a voxel x joins an adjacent large segment S
   /// through its settled neighbour t only when |n_S . (x - a_t)| / tau(d) + max(|colour -
@@ -380,9 +385,10 @@ struct SegmentationParams {
   /// times the RMS scatter of the voxels about their side's mean (two colours, not one colour's
   /// texture); the voxels off their side's largest connected piece then go to the other side (at
   /// most 5% of the segment's voxels in all, or no cut), and each side must keep at least 30
-  /// voxels and voxel_min_segment_size points, with the colour jumping across the border between
-  /// the sides (the mean difference of adjacent voxels of the two sides, along the line between
-  /// the means, at least 0.4 of the means' distance: an edge within a voxel or two, not a
+  /// voxels and the run's minimum segment size in points (voxel_min_segment_size, or
+  /// voxel_min_segment_size_under_cap under the cap), with the colour jumping across the border
+  /// between the sides (the mean difference of adjacent voxels of the two sides, along the line
+  /// between the means, at least 0.4 of the means' distance: an edge within a voxel or two, not a
   /// gradient of light, nor an edge blurred over several voxels, which the growth's tests
   /// already see). Each side is tested once more, so a segment ends in up to four pieces. No merge
   /// pass follows, and the segment cap never joins the sides again. It does not depend on the other
