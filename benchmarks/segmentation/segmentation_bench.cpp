@@ -169,7 +169,7 @@ BENCHMARK(BM_Scenelab_SimOffice_NoBorderPoints)
     ->Iterations(3);
 
 // Session 10: the segment cap on a scene above it (home seed 1: 138 segments without the cap,
-// 132 with the default risk limit, 120 with none).
+// 132 with the default risk limit, 120 with none; since session 20 118 by the last resort).
 void BM_Scenelab_SimHome(benchmark::State& state) { run_scenelab(state, sim_home()); }
 void BM_Scenelab_SimHome_NoCap(benchmark::State& state) {
   run_with(state, sim_home(), &SegmentationParams::voxel_max_segments, 0);
@@ -181,6 +181,16 @@ void BM_Scenelab_SimHome_HardCap(benchmark::State& state) {
 BENCHMARK(BM_Scenelab_SimHome)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 BENCHMARK(BM_Scenelab_SimHome_NoCap)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 BENCHMARK(BM_Scenelab_SimHome_HardCap)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+
+// Session 20: the cost of the cap's last resort (voxel_max_segments_last_resort = false: off), on
+// the same home (136 segments without it, 118 with it).
+void BM_Scenelab_SimHome_NoLastResort(benchmark::State& state) {
+  run_with(state, sim_home(), &SegmentationParams::voxel_max_segments_last_resort, false);
+}
+BENCHMARK(BM_Scenelab_SimHome_NoLastResort)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(3);
 
 // Session 13: the cost of the stepped bands (voxel_slab_band = 0: off), on the same home.
 void BM_Scenelab_SimHome_NoSlabBand(benchmark::State& state) {

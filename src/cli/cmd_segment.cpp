@@ -41,6 +41,7 @@ struct SegmentOptions {
   double voxel_border_keep = SegmentationParams{}.voxel_border_keep;
   int voxel_max_segments = SegmentationParams{}.voxel_max_segments;
   double voxel_max_segments_risk = SegmentationParams{}.voxel_max_segments_risk;
+  bool no_last_resort = false;
   double voxel_colour_ratio = SegmentationParams{}.voxel_colour_ratio;
   double voxel_colour_split = SegmentationParams{}.voxel_colour_split;
   double voxel_colour_split_chroma = SegmentationParams{}.voxel_colour_split_chroma;
@@ -86,6 +87,7 @@ void run(const SegmentOptions& o) {
   params.voxel_border_keep = o.voxel_border_keep;
   params.voxel_max_segments = o.voxel_max_segments;
   params.voxel_max_segments_risk = o.voxel_max_segments_risk;
+  params.voxel_max_segments_last_resort = !o.no_last_resort;
   params.voxel_colour_ratio = o.voxel_colour_ratio;
   params.voxel_merge_colour_ratio = o.voxel_colour_ratio;
   params.voxel_colour_split = o.voxel_colour_split;
@@ -182,6 +184,10 @@ const Registration kSegment{
       cmd->add_option("--max-segments-risk", o->voxel_max_segments_risk,
                       "no such join may make more than this share of its host's own points "
                       "(voxels method; inf: a hard cap)");
+      cmd->add_flag("--no-last-resort", o->no_last_resort,
+                    "no join beyond --max-segments-risk, so the cap can be missed (voxels "
+                    "method; default: the cheapest joins are then made until it holds, by the "
+                    "two segments' points, weighted up for unlike colours and normals)");
       cmd->add_option(
           "--colour-ratio", o->voxel_colour_ratio,
           "brightness ratio limit of the growth's and the merges' colour tests: "

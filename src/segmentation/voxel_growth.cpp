@@ -1866,7 +1866,13 @@ std::vector<std::uint32_t> cap_segments(const Voxels& vx, const std::vector<std:
     }
     ls.resize(w);
   };
-  // ra's host of least risk (ra itself when it has none) and that risk.
+  // The last resort (voxel_max_segments_last_resort) ranks the joins by their cost instead of
+  // their risk: the union's points times a weight of 1, plus kLastResortMismatch for mean colours
+  // that fail the merge pass's limits, plus kLastResortMismatch for mean normals more than
+  // voxel_local_angle_deg apart.
+  constexpr double kLastResortMismatch = 3.0;
+  bool last_resort = false;
+  // ra's host of least risk, or of least cost (ra itself when it has none), and that value.
   auto best_host = [&](std::uint32_t ra, double& risk) {
     compact(ra);
     const std::vector<Link>& ls = links[ra];
@@ -1885,7 +1891,15 @@ std::vector<std::uint32_t> cap_segments(const Voxels& vx, const std::vector<std:
         xb += ls[i].xsum;
         nb += ls[i].nsum;
       }
-      const double r = static_cast<double>(joined[rb] + points[ra]) / static_cast<double>(own[rb]);
+      double r;
+      if (!last_resort) {
+        r = static_cast<double>(joined[rb] + points[ra]) / static_cast<double>(own[rb]);
+      } else {  // the union's points, weighted by the signs that the two are different things
+        double weight = 1.0;
+        if (!colours_match(ra, rb)) weight += kLastResortMismatch;
+        if (!(na.dot(normal_sum[rb].normalized()) > cos_surface)) weight += kLastResortMismatch;
+        r = weight * static_cast<double>(points[ra] + points[rb]);
+      }
       if (!(r < risk)) continue;
       if (!adjacent) {
         xb /= static_cast<double>(n);
@@ -1909,15 +1923,25 @@ std::vector<std::uint32_t> cap_segments(const Voxels& vx, const std::vector<std:
   for (std::size_t r = 0; r < nr; ++r)
     if (points[r] > 0) enqueue(static_cast<std::uint32_t>(r));
   std::vector<std::uint32_t> touched;
-  while (live > cap && !queue.empty()) {
+  double limit = params.voxel_max_segments_risk;
+  while (live > cap) {
+    if (queue.empty() || queue.top().first > limit) {  // no key above a segment's value
+      if (last_resort || !params.voxel_max_segments_last_resort) break;
+      // The joins within the risk limit are made and the count is still over: the last resort.
+      last_resort = true;
+      limit = std::numeric_limits<double>::infinity();
+      queue = {};
+      for (std::size_t r = 0; r < nr; ++r)
+        if (parent[r] == r && points[r] > 0) enqueue(static_cast<std::uint32_t>(r));
+      continue;
+    }
     const auto [popped, ra] = queue.top();
-    if (popped > params.voxel_max_segments_risk) break;  // every risk is at least its key
     queue.pop();
     if (parent[ra] != ra) continue;
     double risk = 0.0;
     const std::uint32_t best = best_host(ra, risk);
     if (best == ra) continue;
-    if (risk > popped) {  // its host took others since
+    if (risk > popped) {  // its host took others since (or its own links changed)
       queue.emplace(risk, ra);
       continue;
     }
@@ -2666,6 +2690,7 @@ VoxelGrowth grow_voxels(const Scene& scene, const std::vector<std::uint32_t>& va
   if (under_cap > 0 && under_cap < params.voxel_min_segment_size && params.voxel_max_segments > 0) {
     SegmentationParams roomy = params;
     roomy.voxel_min_segment_size = under_cap;
+    roomy.voxel_max_segments_last_resort = false;  // over the cap, the classic run stands
     VoxelGrowth trial = out;
     if (finish(roomy, trial) <= params.voxel_max_segments) {
       trial.min_segment_size = under_cap;

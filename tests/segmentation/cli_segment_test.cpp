@@ -202,6 +202,23 @@ TEST(CliSegment, MaxSegments) {
   EXPECT_LE(capped.num_segments, cap);
   EXPECT_EQ(nlohmann::json::parse(r.out)["segments"].get<int>(), capped.num_segments);
   EXPECT_EQ(read_scene_bundle(dir.path() / "a").segment, capped.segment);
+  // No join by risk (limit 0): the last resort (the default) still meets the cap, and with
+  // --no-last-resort the cap is missed; the labels are segment_scene's either way.
+  prm.voxel_max_segments_risk = 0.0;
+  for (const bool last : {true, false}) {
+    const fs::path out = dir.path() / (last ? "last" : "none");
+    r = run_cli("segment " + in + " --out '" + out.string() + opts + " --max-segments " +
+                std::to_string(cap) + " --max-segments-risk 0" + (last ? "" : " --no-last-resort"));
+    ASSERT_EQ(r.code, 0) << r.err;
+    prm.voxel_max_segments_last_resort = last;
+    const Segmentation seg = segment_scene(fused, prm);
+    EXPECT_EQ(read_scene_bundle(out).segment, seg.segment) << last;
+    EXPECT_EQ(nlohmann::json::parse(r.out)["segments"].get<int>(), seg.num_segments) << last;
+    if (last)
+      EXPECT_LE(seg.num_segments, cap);
+    else
+      EXPECT_GT(seg.num_segments, cap);
+  }
   for (const auto& [bad, name] :
        {std::pair<std::string, std::string>{" --max-segments -1", "voxel_max_segments"},
         {" --max-segments-risk -0.5", "voxel_max_segments_risk"}}) {

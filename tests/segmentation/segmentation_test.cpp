@@ -860,11 +860,13 @@ Scene floor_with_patches(std::vector<std::size_t>& index) {
 }
 
 /// The cap tests' parameters (border points off: segment sizes are then the cap's voxel-level
-/// sizes) and the segmentation of `s` without the cap, which must have `expect` segments.
+/// sizes; no last resort) and the segmentation of `s` without the cap, which must have `expect`
+/// segments.
 SegmentationParams cap_params(const Scene& s, int expect, Segmentation& off) {
   SegmentationParams prm = SegmentationParams::fused_scene();
   prm.voxel_border_points = false;
   prm.voxel_max_segments = 0;
+  prm.voxel_max_segments_last_resort = false;  // the joins by risk alone (its own tests turn it on)
   off = segment_scene(s, prm);
   check_coverage(s, off);
   EXPECT_EQ(off.num_segments, expect);
@@ -1006,9 +1008,12 @@ TEST(VoxelSegmentation, SmallSegmentsStayWhileTheCountIsUnderTheCap) {
   EXPECT_EQ(own(budget), (std::vector<bool>{false, false, true, true, true}));
   // A patch of 648 points is not absorbed: with a cap of one the run under the cap ends with
   // two segments, so the result is the classic run's, label for label (here the two runs would
-  // give the same labels: the size says which one stands).
+  // give the same labels: the size says which one stands). Without the cap's last resort, the
+  // classic run misses the cap too; with it (the default), the patch joins the floor there, and
+  // only there: the run under the cap has no last resort, or it would have stood.
   const Scene s2 = floor_with_small_patches(true, at);
   prm.voxel_max_segments = 1;
+  prm.voxel_max_segments_last_resort = false;
   const Segmentation fallback = segment_scene(s2, prm);
   SegmentationParams off = prm;
   off.voxel_min_segment_size_under_cap = 0;
@@ -1016,6 +1021,11 @@ TEST(VoxelSegmentation, SmallSegmentsStayWhileTheCountIsUnderTheCap) {
   EXPECT_EQ(classic2.num_segments, 2);
   EXPECT_EQ(fallback.segment, classic2.segment);
   EXPECT_EQ(fallback.min_segment_size, 300);
+  prm.voxel_max_segments_last_resort = true;
+  const Segmentation last = segment_scene(s2, prm);
+  check_coverage(s2, last);
+  EXPECT_EQ(last.num_segments, 1);
+  EXPECT_EQ(last.min_segment_size, 300);
   // Under merge_then_drop, a speck dropped in the run under the cap (five points 1 m above the
   // floor, beyond voxel_merge_radius) leaves no absorption over the cap: that run ends at six
   // segments, over the cap of four, so the classic run stands (the speck dropped there too).
@@ -1131,6 +1141,116 @@ TEST(VoxelSegmentation, SegmentCapPrefersBigHostsAndRequeuesLinkedSegments) {
   EXPECT_EQ(host_of(seg, 5), 0u);
   EXPECT_EQ(host_of(seg, 1), 1u);
   EXPECT_EQ(host_of(seg, 2), 2u);
+}
+
+TEST(VoxelSegmentation, SegmentCapLastResortJoinsTheCheapestUnions) {
+  std::vector<std::size_t> at;
+  const Scene s = floor_with_nested_patches(at);
+  Segmentation off;
+  SegmentationParams prm = cap_params(s, 7, off);
+  ASSERT_EQ(off.num_segments, 7);
+  std::vector<double> size;
+  for (std::size_t p : at)
+    size.push_back(off.segment_size[static_cast<std::size_t>(off.segment[p])]);
+  const auto host_of = [&](const Segmentation& seg, std::size_t k) {
+    for (std::size_t h = 0; h < at.size(); ++h)
+      if (seg.segment[at[h]] == seg.segment[at[k]]) return h;
+    return k;
+  };
+  // No join by risk (limit 0) and no last resort: a cap of six is missed.
+  prm.voxel_max_segments = 6;
+  prm.voxel_max_segments_risk = 0.0;
+  EXPECT_EQ(segment_scene(s, prm).num_segments, 7);
+  // The last resort: every candidate pair differs in colour (weight 4), so the smallest union is
+  // made, A into B; by risk (no limit) it would have been green into the floor.
+  ASSERT_LT(size[4] + size[5], size[1] + size[2]);
+  ASSERT_LT(size[4] + size[5], size[0]);
+  prm.voxel_max_segments_last_resort = true;
+  Segmentation seg = segment_scene(s, prm);
+  check_coverage(s, seg);
+  EXPECT_EQ(seg.num_segments, 6);
+  EXPECT_EQ(host_of(seg, 5), 4u);
+  for (std::size_t k : {1u, 2u, 3u, 4u}) EXPECT_EQ(host_of(seg, k), k) << k;
+  // Then red into the mat; the floor takes nothing while smaller unions remain.
+  ASSERT_LT(size[1] + size[2], size[0]);
+  prm.voxel_max_segments = 5;
+  seg = segment_scene(s, prm);
+  EXPECT_EQ(seg.num_segments, 5);
+  EXPECT_EQ(host_of(seg, 5), 4u);
+  EXPECT_EQ(host_of(seg, 2), 1u);
+  EXPECT_EQ(host_of(seg, 3), 3u);
+  EXPECT_NE(seg.segment[at[4]], seg.segment[at[0]]);
+  // A cap of one: all of them join, but the cut-off piece (red, touching nothing: no candidate)
+  // stays, so even the last resort misses the cap.
+  prm.voxel_max_segments = 1;
+  seg = segment_scene(s, prm);
+  EXPECT_EQ(seg.num_segments, 2);
+  for (std::size_t k = 1; k < at.size(); ++k) EXPECT_EQ(host_of(seg, k), 0u) << k;
+}
+
+/// A grey floor (two_tone_floor, 1.2 m x 1.2 m, a point every 5 mm) with two upright panels
+/// standing on it (points every 5 mm, facing -y): a grey one of 40 x 45 points (above
+/// voxel_leftover_size, or the leftover merge joins it to the floor) and a red one of 30 x 20,
+/// and a red flush patch of 48 x 48 points on the floor. `at`: a point of the floor,
+/// the grey panel, the red panel and the patch.
+Scene floor_with_panels(std::vector<std::size_t>& at) {
+  Scene s = testing::two_tone_floor(Eigen::Vector3f(120, 120, 120), Eigen::Vector3f(120, 120, 120));
+  at.assign(1, 0);
+  for (std::size_t p = 0; p < s.size(); ++p) {
+    const Eigen::Vector3f& q = s.xyz[p];
+    if (q.x() >= 0.7f && q.x() < 0.94f && q.y() >= 0.25f && q.y() < 0.49f)
+      s.rgb[p] = Rgb{200, 40, 40};
+  }
+  const auto panel = [&](float x0, float y0, int wide, int tall, Rgb colour) {
+    at.push_back(s.size() + static_cast<std::size_t>(tall / 2 * wide + wide / 2));
+    for (int k = 0; k < tall; ++k)
+      for (int i = 0; i < wide; ++i) {
+        s.xyz.emplace_back(x0 + 0.005f * i, y0, 0.0025f + 0.005f * k);
+        s.rgb.push_back(colour);
+      }
+  };
+  panel(0.2025f, 0.3f, 40, 45, Rgb{120, 120, 120});
+  panel(0.8025f, 0.9f, 30, 20, Rgb{200, 40, 40});
+  at.push_back(static_cast<std::size_t>(240 * 163 + 73));  // the patch's centre (x 0.82, y 0.37)
+  return s;
+}
+
+TEST(VoxelSegmentation, SegmentCapLastResortWeighsUnlikeColoursAndNormals) {
+  std::vector<std::size_t> at;
+  const Scene s = floor_with_panels(at);
+  Segmentation off;
+  SegmentationParams prm = cap_params(s, 4, off);
+  ASSERT_EQ(off.num_segments, 4);
+  ASSERT_EQ(std::set<std::int32_t>(
+                {off.segment[at[0]], off.segment[at[1]], off.segment[at[2]], off.segment[at[3]]})
+                .size(),
+            4u);
+  std::vector<double> size;
+  for (std::size_t p : at)
+    size.push_back(off.segment_size[static_cast<std::size_t>(off.segment[p])]);
+  // The red panel is the smallest; the grey panel is smaller than the patch.
+  ASSERT_LT(size[2], size[1]);
+  ASSERT_LT(size[1], size[3]);
+  const auto joined = [&](const Segmentation& seg) {
+    std::vector<bool> j;
+    for (std::size_t k = 1; k < at.size(); ++k)
+      j.push_back(seg.segment[at[k]] == seg.segment[at[0]]);
+    return j;
+  };
+  prm.voxel_max_segments_risk = 0.0;
+  prm.voxel_max_segments_last_resort = true;
+  // One join: the grey panel (unlike normals: weight 4), not the patch (unlike colours: 4, a
+  // larger union) nor the red panel (both: 7), although the red panel's union is the smallest.
+  prm.voxel_max_segments = 3;
+  Segmentation seg = segment_scene(s, prm);
+  check_coverage(s, seg);
+  EXPECT_EQ(seg.num_segments, 3);
+  EXPECT_EQ(joined(seg), (std::vector<bool>{true, false, false}));
+  // Two: the patch too; the red panel, unlike in both, still stays.
+  prm.voxel_max_segments = 2;
+  seg = segment_scene(s, prm);
+  EXPECT_EQ(seg.num_segments, 2);
+  EXPECT_EQ(joined(seg), (std::vector<bool>{true, false, true}));
 }
 
 /// Two 15 cm x 15 cm patches side by side in one plane (z = 0, points every 5 mm, 900 each), one

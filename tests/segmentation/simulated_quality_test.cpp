@@ -15,6 +15,7 @@
 // SCENELAB_SIM_SLAB_BAND=<metres> with voxel_slab_band (0: off),
 // SCENELAB_SIM_BORDER_POINTS=0 without the border points, SCENELAB_SIM_BORDER_COLOUR=<weight> and
 // SCENELAB_SIM_BORDER_KEEP=<cost> with voxel_border_colour_weight and voxel_border_keep,
+// SCENELAB_SIM_LAST_RESORT=0 without the cap's last resort (voxel_max_segments_last_resort),
 // SCENELAB_SIM_MAX_SEGMENTS=<count> (0: no cap) and SCENELAB_SIM_MAX_SEGMENTS_RISK=<share> (inf: a
 // hard cap) with the segment cap, SCENELAB_SIM_MIN_SIZE=<points> with voxel_min_segment_size,
 // SCENELAB_SIM_MIN_SIZE_UNDER_CAP=<points> (0: off) with voxel_min_segment_size_under_cap,
@@ -112,6 +113,7 @@ TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
   override_from_env("SCENELAB_SIM_MIN_SIZE", params.voxel_min_segment_size);
   override_from_env("SCENELAB_SIM_MIN_SIZE_UNDER_CAP", params.voxel_min_segment_size_under_cap);
   override_from_env("SCENELAB_SIM_MAX_SEGMENTS_RISK", params.voxel_max_segments_risk);
+  override_from_env("SCENELAB_SIM_LAST_RESORT", params.voxel_max_segments_last_resort);
   override_from_env("SCENELAB_SIM_COLOUR_RATIO", params.voxel_colour_ratio);
   override_from_env("SCENELAB_SIM_MERGE_COLOUR_RATIO", params.voxel_merge_colour_ratio);
   override_from_env("SCENELAB_SIM_COLOUR_SPLIT", params.voxel_colour_split);
@@ -174,28 +176,25 @@ TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
       pooled_points += static_cast<double>(q.points);
       ++scenes;
       if (custom) continue;
-      // Regression floors, per scene 0.01 below the measured pure-point share (session 19, with
-      // the room under the cap: office 0.9823, 0.9812, 0.9778; home 0.9468, 0.9611, 0.9392:
+      // Regression floors, per scene 0.01 below the measured pure-point share (session 20, with
+      // the segment cap's last resort: office 0.9823, 0.9812, 0.9771; home 0.9458, 0.9611, 0.9392;
       // target 0.95; session 9 office 0.976, 0.967, 0.977, home 0.9415, 0.958, 0.921) and UE
-      // (<= 0.047); segment counts measured 69-136 in session 19 (49-137 before; target 30-120;
-      // home 1 is above it: 138 before the
-      // segment cap of session 10, 132 in session 13, 137 with the colour split of session 14, 136
-      // in session 15; office 3 121 in session 15).
-      // With the tilt band
+      // (<= 0.047). Segment counts: the target, 30 to 120 (measured 69-118 in session 20;
+      // before the last resort home 1 had 136 and office 3 121). With the tilt band
       // (SCENELAB_SIM_SPLIT_TILT=8, off by default) more segments: docs/results.md.
       const bool office = std::string(kind) == "office";
       const double measured[2][3] = {{0.982, 0.981, 0.977}, {0.946, 0.961, 0.939}};
       EXPECT_GE(q.pure_point_fraction, measured[office ? 0 : 1][seed - 1] - 0.01)
           << kind << " seed " << seed;
       EXPECT_LT(q.under_segmentation_error, 0.055) << kind << " seed " << seed;
-      EXPECT_GE(seg.num_segments, 40) << kind << " seed " << seed;
-      EXPECT_LE(seg.num_segments, office ? 125 : 140) << kind << " seed " << seed;
+      EXPECT_GE(seg.num_segments, 30) << kind << " seed " << seed;
+      EXPECT_LE(seg.num_segments, 120) << kind << " seed " << seed;
     }
   std::cout << "mean pure-point share " << sum_pure / scenes << ", pooled over the scenes' points "
             << pooled_pure / pooled_points << "\n";
   if (!custom) {
-    EXPECT_GE(sum_pure / scenes, 0.955);  // measured 0.9647 (session 19; session 9: 0.9567)
-    EXPECT_GE(pooled_pure / pooled_points, 0.955);  // measured 0.9649 (target 0.95)
+    EXPECT_GE(sum_pure / scenes, 0.955);  // measured 0.9644 (session 20; session 9: 0.9567)
+    EXPECT_GE(pooled_pure / pooled_points, 0.955);  // measured 0.9646 (target 0.95)
   }
 }
 

@@ -423,12 +423,25 @@ struct SegmentationParams {
   /// paper's fused scenes had about 50 segments, and the inference's cost grows with segments and
   /// edges.
   int voxel_max_segments = 120;
-  /// ... but no join of risk above this is made, so the cap is missed rather than a segment
-  /// spoiled (0: no join at all). 0.02 (as voxel_leftover_ratio's 1/50). With no limit (infinity:
-  /// a hard cap) the cap held on every simulated scene, but cost a held-out scene 0.042 of pure
-  /// share and a tuning scene 0.012, by tipping segments that were already a few percent impure
-  /// (docs/results.md, "Session 10"). >= 0.
+  /// ... but no join of risk above this is made (0: no join by risk), so the cap is missed
+  /// rather than a segment spoiled, unless the last resort (below) takes over. 0.02 (as
+  /// voxel_leftover_ratio's 1/50). With no limit (infinity: a hard cap) the cap held on every
+  /// simulated scene, but cost a held-out scene 0.042 of pure share and a tuning scene 0.012, by
+  /// tipping segments that were already a few percent impure (docs/results.md, "Session 10").
+  /// >= 0.
   double voxel_max_segments_risk = 0.02;
+  /// The last resort of the segment cap: when the joins within voxel_max_segments_risk leave
+  /// more than voxel_max_segments segments, the cheapest joins among the same candidates are
+  /// made until the cap holds. The cost of a join is the points of the two segments together
+  /// (what a join of two different things would take out of pure segments), weighted 4 when
+  /// their mean colours fail the merge pass's limits, 4 when their mean normals are more than
+  /// voxel_local_angle_deg apart, 7 for both (else 1): small pieces go first, to neighbours
+  /// that look like them, rather than a piece into a big segment that it tips below purity.
+  /// The run under the cap (voxel_min_segment_size_under_cap) never uses it: over the cap, the
+  /// run at voxel_min_segment_size stands, with it. A segment with no candidate still stays, so
+  /// the cap can be missed. On (docs/results.md, "Session 20": every simulated scene within 120
+  /// at a cost of 0.0007 of the tuning scenes' pure share); false: the cap is missed instead.
+  bool voxel_max_segments_last_resort = true;
   /// The world's up direction (voxel_slab_edge): +z, as in the simulator, the Cornell scenes and
   /// the usual robot map frame (REP 103). Set it for clouds in a camera frame (-y for an upright
   /// camera's optical frame). Any vector with finite components and a non-zero norm (normalized
