@@ -169,7 +169,8 @@ BENCHMARK(BM_Scenelab_SimOffice_NoBorderPoints)
     ->Iterations(3);
 
 // Session 10: the segment cap on a scene above it (home seed 1: 138 segments without the cap,
-// 132 with the default risk limit, 120 with none; since session 20 118 by the last resort).
+// 132 with the default risk limit in session 10, 120 with none; 136 before session 20's last
+// resort, 118 with it).
 void BM_Scenelab_SimHome(benchmark::State& state) { run_scenelab(state, sim_home()); }
 void BM_Scenelab_SimHome_NoCap(benchmark::State& state) {
   run_with(state, sim_home(), &SegmentationParams::voxel_max_segments, 0);

@@ -1753,9 +1753,10 @@ void split_colours(const Voxels& vx, const SegmentationParams& params,
 /// or a shelf board cut off by an occlusion. Never two sides of a split (`apart`). The queue holds
 /// a lower bound of every segment's risk: a popped key is checked against the current risk and
 /// queued again when stale, and after each join every segment linked to either side is queued
-/// again (its candidates changed). A segment with no candidate stays, and no join of risk above
-/// voxel_max_segments_risk is made (the cap can then be missed). Returns the union-find parent
-/// array over ranks.
+/// again (its candidates changed). No join of risk above voxel_max_segments_risk is made; then,
+/// unless voxel_max_segments_last_resort is false, the queue is rebuilt by cost (the last resort,
+/// below) and joins go on until the cap holds. A segment with no candidate stays (the cap can then
+/// be missed). Returns the union-find parent array over ranks.
 std::vector<std::uint32_t> cap_segments(const Voxels& vx, const std::vector<std::int32_t>& label,
                                         int num_ranks, const SegmentationParams& params,
                                         const Tolerance& tau, const RankPairs& apart) {

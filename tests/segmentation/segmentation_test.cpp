@@ -1186,13 +1186,33 @@ TEST(VoxelSegmentation, SegmentCapLastResortJoinsTheCheapestUnions) {
   seg = segment_scene(s, prm);
   EXPECT_EQ(seg.num_segments, 2);
   for (std::size_t k = 1; k < at.size(); ++k) EXPECT_EQ(host_of(seg, k), 0u) << k;
+  // Joins by risk first, then the last resort: a risk limit that allows green into the floor
+  // (green / floor, the least risk) and nothing after it (B's risk then counts green's points
+  // too), and a cap of five: green joins the floor by risk, then A joins B by cost.
+  ASSERT_LT(size[3] / size[0], size[4] / size[0]);
+  ASSERT_LT(size[3] / size[0], size[5] / size[4]);
+  ASSERT_LT(size[3] / size[0], size[2] / size[1]);
+  ASSERT_LT(size[3] / size[0], size[1] / size[0]);
+  prm.voxel_max_segments = 5;
+  prm.voxel_max_segments_risk = (size[3] + 0.5) / size[0];
+  seg = segment_scene(s, prm);
+  EXPECT_EQ(seg.num_segments, 5);
+  EXPECT_EQ(host_of(seg, 3), 0u);
+  EXPECT_EQ(host_of(seg, 5), 4u);
+  for (std::size_t k : {1u, 2u, 4u}) EXPECT_EQ(host_of(seg, k), k) << k;
+  // Without the last resort, the one join by risk is all.
+  prm.voxel_max_segments_last_resort = false;
+  seg = segment_scene(s, prm);
+  EXPECT_EQ(seg.num_segments, 6);
+  EXPECT_EQ(host_of(seg, 3), 0u);
+  EXPECT_EQ(host_of(seg, 5), 5u);
 }
 
 /// A grey floor (two_tone_floor, 1.2 m x 1.2 m, a point every 5 mm) with two upright panels
-/// standing on it (points every 5 mm, facing -y): a grey one of 40 x 45 points (above
-/// voxel_leftover_size, or the leftover merge joins it to the floor) and a red one of 30 x 20,
-/// and a red flush patch of 48 x 48 points on the floor. `at`: a point of the floor,
-/// the grey panel, the red panel and the patch.
+/// standing on it (points every 5 mm, in planes of constant y, each facing the sensor): a grey one
+/// of 40 x 45 points (above voxel_leftover_size, or the leftover merge joins it to the floor) and a
+/// red one of 30 x 20, and a red flush patch of 48 x 48 points on the floor. `at`: a point of the
+/// floor, the grey panel, the red panel and the patch.
 Scene floor_with_panels(std::vector<std::size_t>& at) {
   Scene s = testing::two_tone_floor(Eigen::Vector3f(120, 120, 120), Eigen::Vector3f(120, 120, 120));
   at.assign(1, 0);
@@ -1245,6 +1265,7 @@ TEST(VoxelSegmentation, SegmentCapLastResortWeighsUnlikeColoursAndNormals) {
   Segmentation seg = segment_scene(s, prm);
   check_coverage(s, seg);
   EXPECT_EQ(seg.num_segments, 3);
+  EXPECT_EQ(seg.min_segment_size, 300);  // the classic run, the one with the last resort
   EXPECT_EQ(joined(seg), (std::vector<bool>{true, false, false}));
   // Two: the patch too; the red panel, unlike in both, still stays.
   prm.voxel_max_segments = 2;

@@ -193,7 +193,7 @@ TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
   std::cout << "mean pure-point share " << sum_pure / scenes << ", pooled over the scenes' points "
             << pooled_pure / pooled_points << "\n";
   if (!custom) {
-    EXPECT_GE(sum_pure / scenes, 0.955);  // measured 0.9644 (session 20; session 9: 0.9567)
+    EXPECT_GE(sum_pure / scenes, 0.955);  // measured 0.9645 (session 20; session 9: 0.9567)
     EXPECT_GE(pooled_pure / pooled_points, 0.955);  // measured 0.9646 (target 0.95)
   }
 }
