@@ -136,7 +136,7 @@ void bed(RoomBuilder& b, const Eigen::Isometry3d& f, double w, double len) {
   for (int i = 0; i < 2; ++i) {
     const auto [y0, y1] = halves[i];
     // Soft, uneven mattress and cover: each half sags by a few degrees.
-    // The upper 8-12 cm (rounded edge) belongs to the top, as region growing merges it.
+    // The upper 6-10 cm (rounded edge) belongs to the top, as region growing merges it.
     const Eigen::Matrix3d sag = b.uneven(1.5, 4.0);
     const double band = rng.uniform(0.06, 0.1);
     const Eigen::Isometry3d half = local_pose(f, Vector3d(0.5 * w, 0.5 * (y0 + y1), base_h), sag);
