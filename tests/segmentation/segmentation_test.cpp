@@ -873,6 +873,22 @@ SegmentationParams cap_params(const Scene& s, int expect, Segmentation& off) {
   return prm;
 }
 
+/// The sizes in `off` of the segments that hold the points `at`.
+std::vector<double> sizes_at(const Segmentation& off, const std::vector<std::size_t>& at) {
+  std::vector<double> size;
+  for (std::size_t p : at)
+    size.push_back(off.segment_size[static_cast<std::size_t>(off.segment[p])]);
+  return size;
+}
+
+/// The index into `at` of the host of at[k] in `seg`: the first of the points whose segment holds
+/// at[k] too.
+std::size_t host_of(const Segmentation& seg, const std::vector<std::size_t>& at, std::size_t k) {
+  for (std::size_t h = 0; h < at.size(); ++h)
+    if (seg.segment[at[h]] == seg.segment[at[k]]) return h;
+  return k;
+}
+
 TEST(VoxelSegmentation, SegmentCapJoinsTheLeastRiskyFirst) {
   std::vector<std::size_t> at;
   const Scene s = floor_with_patches(at);
@@ -1102,19 +1118,11 @@ TEST(VoxelSegmentation, SegmentCapPrefersBigHostsAndRequeuesLinkedSegments) {
   Segmentation off;
   SegmentationParams prm = cap_params(s, 7, off);
   ASSERT_EQ(off.num_segments, 7);
-  std::vector<std::int32_t> id;
-  std::vector<double> size;
-  for (std::size_t p : at) {
-    id.push_back(off.segment[p]);
-    size.push_back(off.segment_size[static_cast<std::size_t>(off.segment[p])]);
-  }
-  ASSERT_EQ(std::set<std::int32_t>(id.begin(), id.end()).size(), 6u);
+  std::set<std::int32_t> id;
+  for (std::size_t p : at) id.insert(off.segment[p]);
+  ASSERT_EQ(id.size(), 6u);
+  const std::vector<double> size = sizes_at(off, at);
   const double floor = size[0];
-  auto host_of = [&](const Segmentation& seg, std::size_t k) {  // index into `at` of k's host
-    for (std::size_t h = 0; h < at.size(); ++h)
-      if (seg.segment[at[h]] == seg.segment[at[k]]) return h;
-    return k;
-  };
   // One join, no risk limit: green into the floor (risk green / floor), not red (the smallest
   // patch but one, into the mat: risk red / mat) nor A (the smallest, into B).
   ASSERT_LT(size[3] / floor, size[2] / size[1]);
@@ -1123,9 +1131,9 @@ TEST(VoxelSegmentation, SegmentCapPrefersBigHostsAndRequeuesLinkedSegments) {
   prm.voxel_max_segments_risk = std::numeric_limits<double>::infinity();
   Segmentation seg = segment_scene(s, prm);
   EXPECT_EQ(seg.num_segments, 6);
-  EXPECT_EQ(host_of(seg, 3), 0u);
-  EXPECT_EQ(host_of(seg, 2), 2u);
-  EXPECT_EQ(host_of(seg, 5), 5u);
+  EXPECT_EQ(host_of(seg, at, 3), 0u);
+  EXPECT_EQ(host_of(seg, at, 2), 2u);
+  EXPECT_EQ(host_of(seg, at, 5), 5u);
   // A risk limit that lets green, then B, then A (through B, now part of the floor) join: A's
   // first risk (A / B) is far above the limit, so A joins only because B's join queued it again.
   ASSERT_LT(size[3], size[4]);
@@ -1136,11 +1144,11 @@ TEST(VoxelSegmentation, SegmentCapPrefersBigHostsAndRequeuesLinkedSegments) {
   prm.voxel_max_segments_risk = limit;
   seg = segment_scene(s, prm);
   EXPECT_EQ(seg.num_segments, 4);  // the floor (with green, B and A), the mat, red, the piece
-  EXPECT_EQ(host_of(seg, 3), 0u);
-  EXPECT_EQ(host_of(seg, 4), 0u);
-  EXPECT_EQ(host_of(seg, 5), 0u);
-  EXPECT_EQ(host_of(seg, 1), 1u);
-  EXPECT_EQ(host_of(seg, 2), 2u);
+  EXPECT_EQ(host_of(seg, at, 3), 0u);
+  EXPECT_EQ(host_of(seg, at, 4), 0u);
+  EXPECT_EQ(host_of(seg, at, 5), 0u);
+  EXPECT_EQ(host_of(seg, at, 1), 1u);
+  EXPECT_EQ(host_of(seg, at, 2), 2u);
 }
 
 TEST(VoxelSegmentation, SegmentCapLastResortJoinsTheCheapestUnions) {
@@ -1149,14 +1157,7 @@ TEST(VoxelSegmentation, SegmentCapLastResortJoinsTheCheapestUnions) {
   Segmentation off;
   SegmentationParams prm = cap_params(s, 7, off);
   ASSERT_EQ(off.num_segments, 7);
-  std::vector<double> size;
-  for (std::size_t p : at)
-    size.push_back(off.segment_size[static_cast<std::size_t>(off.segment[p])]);
-  const auto host_of = [&](const Segmentation& seg, std::size_t k) {
-    for (std::size_t h = 0; h < at.size(); ++h)
-      if (seg.segment[at[h]] == seg.segment[at[k]]) return h;
-    return k;
-  };
+  const std::vector<double> size = sizes_at(off, at);
   // No join by risk (limit 0) and no last resort: a cap of six is missed.
   prm.voxel_max_segments = 6;
   prm.voxel_max_segments_risk = 0.0;
@@ -1169,23 +1170,23 @@ TEST(VoxelSegmentation, SegmentCapLastResortJoinsTheCheapestUnions) {
   Segmentation seg = segment_scene(s, prm);
   check_coverage(s, seg);
   EXPECT_EQ(seg.num_segments, 6);
-  EXPECT_EQ(host_of(seg, 5), 4u);
-  for (std::size_t k : {1u, 2u, 3u, 4u}) EXPECT_EQ(host_of(seg, k), k) << k;
+  EXPECT_EQ(host_of(seg, at, 5), 4u);
+  for (std::size_t k : {1u, 2u, 3u, 4u}) EXPECT_EQ(host_of(seg, at, k), k) << k;
   // Then red into the mat; the floor takes nothing while smaller unions remain.
   ASSERT_LT(size[1] + size[2], size[0]);
   prm.voxel_max_segments = 5;
   seg = segment_scene(s, prm);
   EXPECT_EQ(seg.num_segments, 5);
-  EXPECT_EQ(host_of(seg, 5), 4u);
-  EXPECT_EQ(host_of(seg, 2), 1u);
-  EXPECT_EQ(host_of(seg, 3), 3u);
+  EXPECT_EQ(host_of(seg, at, 5), 4u);
+  EXPECT_EQ(host_of(seg, at, 2), 1u);
+  EXPECT_EQ(host_of(seg, at, 3), 3u);
   EXPECT_NE(seg.segment[at[4]], seg.segment[at[0]]);
   // A cap of one: all of them join, but the cut-off piece (red, touching nothing: no candidate)
   // stays, so even the last resort misses the cap.
   prm.voxel_max_segments = 1;
   seg = segment_scene(s, prm);
   EXPECT_EQ(seg.num_segments, 2);
-  for (std::size_t k = 1; k < at.size(); ++k) EXPECT_EQ(host_of(seg, k), 0u) << k;
+  for (std::size_t k = 1; k < at.size(); ++k) EXPECT_EQ(host_of(seg, at, k), 0u) << k;
   // Joins by risk first, then the last resort: a risk limit that allows green into the floor
   // (green / floor, the least risk) and nothing after it (B's risk then counts green's points
   // too), and a cap of five: green joins the floor by risk, then A joins B by cost.
@@ -1197,15 +1198,15 @@ TEST(VoxelSegmentation, SegmentCapLastResortJoinsTheCheapestUnions) {
   prm.voxel_max_segments_risk = (size[3] + 0.5) / size[0];
   seg = segment_scene(s, prm);
   EXPECT_EQ(seg.num_segments, 5);
-  EXPECT_EQ(host_of(seg, 3), 0u);
-  EXPECT_EQ(host_of(seg, 5), 4u);
-  for (std::size_t k : {1u, 2u, 4u}) EXPECT_EQ(host_of(seg, k), k) << k;
+  EXPECT_EQ(host_of(seg, at, 3), 0u);
+  EXPECT_EQ(host_of(seg, at, 5), 4u);
+  for (std::size_t k : {1u, 2u, 4u}) EXPECT_EQ(host_of(seg, at, k), k) << k;
   // Without the last resort, the one join by risk is all.
   prm.voxel_max_segments_last_resort = false;
   seg = segment_scene(s, prm);
   EXPECT_EQ(seg.num_segments, 6);
-  EXPECT_EQ(host_of(seg, 3), 0u);
-  EXPECT_EQ(host_of(seg, 5), 5u);
+  EXPECT_EQ(host_of(seg, at, 3), 0u);
+  EXPECT_EQ(host_of(seg, at, 5), 5u);
 }
 
 /// A grey floor (two_tone_floor, 1.2 m x 1.2 m, a point every 5 mm) with two upright panels
@@ -1245,9 +1246,7 @@ TEST(VoxelSegmentation, SegmentCapLastResortWeighsUnlikeColoursAndNormals) {
                 {off.segment[at[0]], off.segment[at[1]], off.segment[at[2]], off.segment[at[3]]})
                 .size(),
             4u);
-  std::vector<double> size;
-  for (std::size_t p : at)
-    size.push_back(off.segment_size[static_cast<std::size_t>(off.segment[p])]);
+  const std::vector<double> size = sizes_at(off, at);
   // The red panel is the smallest; the grey panel is smaller than the patch.
   ASSERT_LT(size[2], size[1]);
   ASSERT_LT(size[1], size[3]);
