@@ -1740,6 +1740,15 @@ void split_colours(const Voxels& vx, const SegmentationParams& params,
   }
 }
 
+/// The points of each rank's voxels (dropped voxels, kNone, count for none).
+std::vector<std::int64_t> rank_points(const Voxels& vx, const std::vector<std::int32_t>& label,
+                                      int num_ranks) {
+  std::vector<std::int64_t> points(static_cast<std::size_t>(num_ranks), 0);
+  for (std::size_t c = 0; c < vx.size(); ++c)
+    if (label[c] != kNone) points[static_cast<std::size_t>(label[c])] += vx.count[c];
+  return points;
+}
+
 /// The segment cap (SegmentationParams::voxel_max_segments): while more than `cap` segments hold
 /// voxels, the join of least risk is made. The risk of segment a joining segment b is the share
 /// of b's own points (before the cap's joins) that all of b's joined points would make, a's
@@ -1765,9 +1774,7 @@ std::vector<std::uint32_t> cap_segments(const Voxels& vx, const std::vector<std:
   std::iota(parent.begin(), parent.end(), 0u);
   const int cap = params.voxel_max_segments;
   if (cap <= 0) return parent;
-  std::vector<std::int64_t> points(nr, 0);
-  for (std::size_t c = 0; c < vx.size(); ++c)
-    if (label[c] != kNone) points[static_cast<std::size_t>(label[c])] += vx.count[c];
+  std::vector<std::int64_t> points = rank_points(vx, label, num_ranks);
   int live = 0;
   for (std::size_t r = 0; r < nr; ++r) live += points[r] > 0 ? 1 : 0;
   if (live <= cap) return parent;
@@ -2032,9 +2039,7 @@ void settle_small_segments(const Voxels& vx, const SegmentationParams& params, c
                            int& num_ranks, VoxelGrowth& out,
                            const std::vector<char>* chosen = nullptr) {
   const std::size_t nv = vx.size();
-  std::vector<std::int64_t> points(static_cast<std::size_t>(num_ranks), 0);
-  for (std::size_t c = 0; c < nv; ++c)
-    if (label[c] != kNone) points[static_cast<std::size_t>(label[c])] += vx.count[c];
+  std::vector<std::int64_t> points = rank_points(vx, label, num_ranks);
   const std::int64_t min_size = params.voxel_min_segment_size;
   const float inv_colour = !vx.colour.empty() && params.voxel_colour_distance > 0.0
                                ? 1.0f / static_cast<float>(params.voxel_colour_distance)
@@ -2628,9 +2633,7 @@ VoxelGrowth grow_voxels(const Scene& scene, const std::vector<std::uint32_t>& va
     if (p.voxel_min_segment_size < params.voxel_min_segment_size && p.voxel_max_segments > 0) {
       // Still over the cap: the smallest segments below params' minimum size are absorbed (as
       // in settle_small_segments), as many as the count is over.
-      std::vector<std::int64_t> points(static_cast<std::size_t>(ranks), 0);
-      for (std::size_t c = 0; c < nv; ++c)
-        if (label[c] != kNone) points[static_cast<std::size_t>(label[c])] += vx.count[c];
+      const std::vector<std::int64_t> points = rank_points(vx, label, ranks);
       std::vector<std::pair<std::int64_t, std::int32_t>> small;
       int count = 0;
       for (std::size_t r = 0; r < points.size(); ++r) {
