@@ -3,6 +3,8 @@
 #include "room_builder.hpp"
 
 #include <algorithm>
+#include <bit>
+#include <cstdint>
 
 #include "scenelab/core/error.hpp"
 
@@ -85,6 +87,12 @@ bool RoomBuilder::floor_free(const Rect& r, double margin) const {
   if (r.x0 < 0.0 || r.y0 < 0.0 || r.x1 > room_.width || r.y1 > room_.depth) return false;
   for (const auto& u : floor_used_)
     if (r.overlaps(u, margin)) return false;
+  return true;
+}
+
+bool RoomBuilder::wall_free(int side, const Rect& r, double margin) const {
+  for (const auto& [s, u] : wall_used_)
+    if (s == side && r.overlaps(u, margin)) return false;
   return true;
 }
 
@@ -244,6 +252,7 @@ void build_structure(RoomBuilder& b, double window_probability, double band_top)
                Eigen::Vector3d(w, thickness, z1 - z0), inst, wall, Material::kPaint, colour);
       }
       if (window) {
+        b.occupy_wall(side, Rect{t, sill, t + w, head});
         const double inset = rng.uniform(0.04, 0.1), margin = 0.08;
         const int inst = b.instance("wall", "wall");  // window: raw label 33 -> wall
         b.part(local_pose(f, Eigen::Vector3d(0.5 * w, -inset - 0.05, 0.5 * (sill + head))),
@@ -300,22 +309,43 @@ bool put_lying_books(RoomBuilder& b, Surface& s, int max_books) {
 }
 
 void put_wall_panels(RoomBuilder& b, int n, const WallPanelSpec& spec) {
+  constexpr int kTries = 10;
   Rng& rng = b.rng();
   for (int k = 0; k < n; ++k) {
-    const int side = rng.uniform_int(0, 3);
+    const int side0 = rng.uniform_int(0, 3);
     const bool door = rng.bernoulli(spec.door_probability);
     const double w = door ? spec.door_width : rng.uniform(spec.width_lo, spec.width_hi);
     const double h = door ? 2.05 : rng.uniform(spec.height_lo, spec.height_hi);
-    const double len = b.wall_length(side);
-    if (len < w + 0.4) continue;
-    const double t = rng.uniform(0.2, len - w - 0.2);
-    const double z0 = door ? 0.0 : rng.uniform(spec.bottom_lo, spec.bottom_hi);
-    const Eigen::Isometry3d f = b.wall_frame(side, t, 0.0);
-    b.clutter(door ? "door" : spec.name,
-              local_pose(f, Eigen::Vector3d(0.5 * w, 0.5 * spec.thickness, z0 + 0.5 * h)),
-              Eigen::Vector3d(w, spec.thickness, h), door ? Material::kWood : Material::kPaper,
-              door ? pick(rng, woods()) : pick(rng, brights()));
-    if (door) b.occupy(footprint(f, 0.0, 0.0, w, 0.8));
+    // A panel must lie clear of the windows and of the panels already on its wall, and a door's
+    // swing (0.8 m deep) clear of what stands on the floor; else other spots are drawn (session
+    // 21), or the panel is left out. The first spot and the panel's colour are drawn from the
+    // room's stream as before the check and the other spots from a stream of their own, so a room
+    // whose panels all lie clear at their first spots is what it was before the check.
+    const bool fits0 = b.wall_length(side0) >= w + 0.4;
+    const double t0 = fits0 ? rng.uniform(0.2, b.wall_length(side0) - w - 0.2) : 0.0;
+    const double z00 = fits0 && !door ? rng.uniform(spec.bottom_lo, spec.bottom_hi) : 0.0;
+    const Eigen::Vector3f colour =
+        fits0 ? (door ? pick(rng, woods()) : pick(rng, brights())) : Eigen::Vector3f::Zero();
+    Rng other(hash_combine(std::bit_cast<std::uint64_t>(w) ^ std::bit_cast<std::uint64_t>(t0),
+                           static_cast<std::uint64_t>(k)));
+    for (int i = 0; i < kTries; ++i) {
+      const int side = i == 0 ? side0 : other.uniform_int(0, 3);
+      const double len = b.wall_length(side);
+      if (len < w + 0.4) continue;
+      const double t = i == 0 ? t0 : other.uniform(0.2, len - w - 0.2);
+      const double z0 = door ? 0.0 : (i == 0 ? z00 : other.uniform(spec.bottom_lo, spec.bottom_hi));
+      const Eigen::Isometry3d f = b.wall_frame(side, t, 0.0);
+      const Rect swing = footprint(f, 0.0, 0.01, w, 0.8);
+      if (!b.wall_free(side, Rect{t, z0, t + w, z0 + h}) || (door && !b.floor_free(swing, 0.0)))
+        continue;
+      b.clutter(door ? "door" : spec.name,
+                local_pose(f, Eigen::Vector3d(0.5 * w, 0.5 * spec.thickness, z0 + 0.5 * h)),
+                Eigen::Vector3d(w, spec.thickness, h), door ? Material::kWood : Material::kPaper,
+                fits0 ? colour : (door ? pick(other, woods()) : pick(other, brights())));
+      b.occupy_wall(side, Rect{t, z0, t + w, z0 + h});
+      if (door) b.occupy(swing);
+      break;
+    }
   }
 }
 

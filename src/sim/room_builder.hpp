@@ -113,6 +113,12 @@ class RoomBuilder {
   bool floor_free(const Rect& r, double margin = 0.05) const;
   void occupy(const Rect& r) { floor_used_.push_back(r); }
 
+  // ---- wall space ----
+  /// True when the rectangle [t0, t1] x [z0, z1] of wall `side` (t along the wall as in
+  /// wall_frame, z up) is clear, by `margin`, of every window and panel placed on that wall.
+  bool wall_free(int side, const Rect& r, double margin = 0.05) const;
+  void occupy_wall(int side, const Rect& r) { wall_used_.push_back({side, r}); }
+
   /// Frame on the floor against wall `side` (0: y=0, 1: x=W, 2: y=D, 3: x=0) at distance t
   /// along the wall and `off` from it; local x runs along the wall, local y into the room.
   Eigen::Isometry3d wall_frame(int side, double t, double off) const;
@@ -137,6 +143,7 @@ class RoomBuilder {
   RoomModel& room_;
   Rng& rng_;
   std::vector<Rect> floor_used_;
+  std::vector<std::pair<int, Rect>> wall_used_;  ///< (side, [t0, t1] x [z0, z1])
 };
 
 // ---- palettes (linear-ish RGB in [0,1]) ----

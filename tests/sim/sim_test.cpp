@@ -254,6 +254,80 @@ TEST(SimRoom, EveryClassIsInAtLeastFiveOf24Rooms) {
   }
 }
 
+// The world-axis-aligned bounds of a box (the room's boxes are turned about z only).
+Eigen::AlignedBox3d world_bounds(const Box& b) {
+  Eigen::AlignedBox3d out;
+  for (int c = 0; c < 8; ++c)
+    out.extend(b.pose * Eigen::Vector3d((c & 1 ? 1 : -1) * b.half.x(),
+                                        (c & 2 ? 1 : -1) * b.half.y(),
+                                        (c & 4 ? 1 : -1) * b.half.z()));
+  return out;
+}
+
+// Doors, pictures and boards hang on walls. No two of them overlap, none covers a window, and the
+// 0.8 m in front of a door is clear of everything standing in the room.
+TEST(SimRoom, WallPanelsDoNotOverlapAndDoorsSwingFree) {
+  int panels = 0, doors = 0;
+  for (const char* kind : {"office", "home"})
+    for (std::uint64_t seed = 1; seed <= 30; ++seed) {
+      const RoomModel room = generate_room(kind, seed);
+      const auto kind_of = [&](const Box& b) {
+        return room.objects[static_cast<std::size_t>(b.instance)].kind;
+      };
+      std::vector<std::size_t> panel, window;
+      for (std::size_t i = 0; i < room.boxes.size(); ++i) {
+        const std::string k = kind_of(room.boxes[i]);
+        if (k == "clutter:door" || k == "clutter:picture" || k == "clutter:board")
+          panel.push_back(i);
+        if (room.boxes[i].material[0] == Material::kGlass) window.push_back(i);
+      }
+      panels += static_cast<int>(panel.size());
+      const std::string where = std::string(kind) + " " + std::to_string(seed);
+      for (std::size_t a = 0; a < panel.size(); ++a) {
+        const Box& pa = room.boxes[panel[a]];
+        const Eigen::AlignedBox3d ba = world_bounds(pa);
+        // The wall's normal is the panel's thin axis; a window of the same wall lies within
+        // 0.2 m of it along that axis.
+        int thin = 0;
+        ba.sizes().minCoeff(&thin);
+        for (std::size_t b = a + 1; b < panel.size(); ++b)
+          EXPECT_FALSE(ba.intersects(world_bounds(room.boxes[panel[b]])))
+              << where << ": panels " << panel[a] << " and " << panel[b] << " overlap";
+        for (std::size_t w : window) {
+          Eigen::AlignedBox3d bw = world_bounds(room.boxes[w]);
+          if (bw.min()(thin) > ba.max()(thin) + 0.2 || bw.max()(thin) < ba.min()(thin) - 0.2)
+            continue;
+          bw.min()(thin) = ba.min()(thin);
+          bw.max()(thin) = ba.max()(thin);
+          EXPECT_FALSE(ba.intersects(bw)) << where << ": panel " << panel[a] << " covers a window";
+        }
+        if (kind_of(pa) != "clutter:door") continue;
+        ++doors;
+        // The swing: the door's footprint pushed 0.8 m into the room, up to 2 m.
+        const Eigen::Vector3d inward =
+            (Eigen::Vector3d(room.width, room.depth, 0.0) * 0.5 - ba.center())
+                .cwiseProduct(Eigen::Vector3d::Unit(thin));
+        Eigen::AlignedBox3d swing = ba;
+        swing.min().z() = 0.02;
+        swing.max().z() = 2.0;
+        if (inward(thin) > 0.0)
+          swing.max()(thin) += 0.8;
+        else
+          swing.min()(thin) -= 0.8;
+        for (std::size_t i = 0; i < room.boxes.size(); ++i) {
+          const std::string k = kind_of(room.boxes[i]);
+          if (i == panel[a] || k == "wall" || k == "floor" || k == "clutter:ceiling") continue;
+          EXPECT_FALSE(swing.intersects(world_bounds(room.boxes[i])))
+              << where << ": box " << i << " (" << k << ") stands in door " << panel[a]
+              << "'s swing";
+        }
+      }
+    }
+  // The check saw panels and doors at all.
+  EXPECT_GE(panels, 60);
+  EXPECT_GE(doors, 15);
+}
+
 // PCA plane (centroid, unit normal) of the points of ground-truth piece `piece` seen in `view`.
 std::pair<Eigen::Vector3d, Eigen::Vector3d> fit_plane(const Scene& s, int view, int piece) {
   std::vector<Eigen::Vector3d> pts;
