@@ -1,7 +1,8 @@
 // Speed of normals + region growing + segment graph (scenelab) against pcl::NormalEstimationOMP +
 // pcl::RegionGrowing (PCL tutorial settings) on the same clouds in the same run: a synthetic fused
 // room of 1,000,000 points (4 ray-cast 640x480 views) and a real 307,200-point mOSD frame; plus
-// scenelab alone on sim/'s fused 9-view office (seed 1, 1,286,203 points).
+// scenelab alone on sim/'s fused 9-view office (seed 1, 1,283,495 points; 1,286,203 before session
+// 21's wall-panel fix).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
