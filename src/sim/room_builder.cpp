@@ -312,37 +312,40 @@ void put_wall_panels(RoomBuilder& b, int n, const WallPanelSpec& spec) {
   constexpr int kTries = 10;
   Rng& rng = b.rng();
   for (int k = 0; k < n; ++k) {
-    const int side0 = rng.uniform_int(0, 3);
+    const int side_first = rng.uniform_int(0, 3);
     const bool door = rng.bernoulli(spec.door_probability);
     const double w = door ? spec.door_width : rng.uniform(spec.width_lo, spec.width_hi);
     const double h = door ? 2.05 : rng.uniform(spec.height_lo, spec.height_hi);
+    if (b.wall_length(side_first) < w + 0.4) continue;  // (no wall is this short: rooms >= 3.2 m)
     // A panel must lie clear of the windows and of the panels already on its wall, and a door's
-    // swing (0.8 m deep) clear of what stands on the floor; else other spots are drawn (session
-    // 21), or the panel is left out. The first spot and the panel's colour are drawn from the
-    // room's stream as before the check and the other spots from a stream of their own, so a room
-    // whose panels all lie clear at their first spots is what it was before the check.
-    const bool fits0 = b.wall_length(side0) >= w + 0.4;
-    const double t0 = fits0 ? rng.uniform(0.2, b.wall_length(side0) - w - 0.2) : 0.0;
-    const double z00 = fits0 && !door ? rng.uniform(spec.bottom_lo, spec.bottom_hi) : 0.0;
-    const Eigen::Vector3f colour =
-        fits0 ? (door ? pick(rng, woods()) : pick(rng, brights())) : Eigen::Vector3f::Zero();
-    Rng other(hash_combine(std::bit_cast<std::uint64_t>(w) ^ std::bit_cast<std::uint64_t>(t0),
+    // swing (0.8 m from the wall) clear of the floor space reserved so far; else other spots are
+    // drawn (session 21), or the panel is left out. The first spot and the colour are drawn from
+    // the room's stream as before this check, the other spots from a stream of their own. So a
+    // room whose panels all lie clear at their first spots is what it was before the check; a
+    // moved door moves what is placed after it (its swing is reserved elsewhere), and a panel left
+    // out moves everything drawn after it (its box draws no texture seed).
+    const double t_first = rng.uniform(0.2, b.wall_length(side_first) - w - 0.2);
+    const double z_first = door ? 0.0 : rng.uniform(spec.bottom_lo, spec.bottom_hi);
+    const Eigen::Vector3f colour = door ? pick(rng, woods()) : pick(rng, brights());
+    Rng other(hash_combine(std::bit_cast<std::uint64_t>(w) ^ std::bit_cast<std::uint64_t>(t_first),
                            static_cast<std::uint64_t>(k)));
     for (int i = 0; i < kTries; ++i) {
-      const int side = i == 0 ? side0 : other.uniform_int(0, 3);
+      const int side = i == 0 ? side_first : other.uniform_int(0, 3);
       const double len = b.wall_length(side);
       if (len < w + 0.4) continue;
-      const double t = i == 0 ? t0 : other.uniform(0.2, len - w - 0.2);
-      const double z0 = door ? 0.0 : (i == 0 ? z00 : other.uniform(spec.bottom_lo, spec.bottom_hi));
+      const double t = i == 0 ? t_first : other.uniform(0.2, len - w - 0.2);
+      const double z0 = door || i == 0 ? z_first : other.uniform(spec.bottom_lo, spec.bottom_hi);
+      const Rect spot{t, z0, t + w, z0 + h};
       const Eigen::Isometry3d f = b.wall_frame(side, t, 0.0);
+      // (From 1 cm off the wall: on a turned wall frame a corner at 0 can round to just outside
+      // the room, which floor_free refuses.)
       const Rect swing = footprint(f, 0.0, 0.01, w, 0.8);
-      if (!b.wall_free(side, Rect{t, z0, t + w, z0 + h}) || (door && !b.floor_free(swing, 0.0)))
-        continue;
+      if (!b.wall_free(side, spot) || (door && !b.floor_free(swing, 0.0))) continue;
       b.clutter(door ? "door" : spec.name,
                 local_pose(f, Eigen::Vector3d(0.5 * w, 0.5 * spec.thickness, z0 + 0.5 * h)),
                 Eigen::Vector3d(w, spec.thickness, h), door ? Material::kWood : Material::kPaper,
-                fits0 ? colour : (door ? pick(other, woods()) : pick(other, brights())));
-      b.occupy_wall(side, Rect{t, z0, t + w, z0 + h});
+                colour);
+      b.occupy_wall(side, spot);
       if (door) b.occupy(swing);
       break;
     }

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <numbers>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "scenelab/sim/random.hpp"
@@ -167,7 +168,9 @@ bool put_lying_books(RoomBuilder& b, Surface& s, int max_books);
 bool put_small_clutter(RoomBuilder& b, Surface& s);
 
 /// Flat panels on walls: doors and (per kind) pictures or boards, unlabelled clutter that
-/// occludes the walls; a door also keeps its swing area free.
+/// occludes the walls; a door also keeps its swing area free. Each panel lies clear of the windows
+/// and of the panels already on its wall, and a door's swing clear of the floor space reserved so
+/// far; a panel that finds no such spot in 10 tries is left out.
 struct WallPanelSpec {
   const char* name = "picture";  ///< kind of a panel that is not a door
   double door_probability = 0.4;

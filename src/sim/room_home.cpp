@@ -4,6 +4,8 @@
 // laptops on tables or beds; unlabelled clutter (TV, wardrobe, lamps, boxes, doors, pictures).
 #include "room_builder.hpp"
 
+#include <algorithm>
+
 namespace scenelab::sim::detail {
 namespace {
 
@@ -182,11 +184,14 @@ void bed(RoomBuilder& b, const Eigen::Isometry3d& f, double w, double len) {
   if (rng.bernoulli(0.2)) put_lying_books(b, s, 2);
 }
 
-void sofa(RoomBuilder& b, const Eigen::Isometry3d& f, int seats) {
+void sofa(RoomBuilder& b, const Eigen::Isometry3d& f, int seats, double width) {
   Rng& rng = b.rng();
   const int inst = b.instance("sofa", "sofaBase");
   const Vector3f fabric = pick(rng, fabrics());
-  const double cw = rng.uniform(0.55, 0.85), arm_w = rng.uniform(0.15, 0.26);
+  const double cw_drawn = rng.uniform(0.55, 0.85), arm_w = rng.uniform(0.15, 0.26);
+  // The sofa stays within the `width` its spot was reserved for (session 21: until then a sofa of
+  // 2-3 seats could be up to 0.62 m wider, into the next wall or furniture): narrower cushions.
+  const double cw = std::min(cw_drawn, (width - 2 * arm_w) / seats);
   const double depth = rng.uniform(0.8, 0.95), seat_top = rng.uniform(0.40, 0.46);
   const double ct = rng.uniform(0.07, 0.12), base_top = seat_top - ct;
   const double w = seats * cw + 2 * arm_w;
@@ -343,13 +348,13 @@ void build_home(RoomBuilder& b, const RoomParams& params) {
     }
     if (rng.bernoulli(0.3)) {
       const double sw = rng.uniform(1.2, 2.0);
-      if (b.place_against_wall(sw, 0.95, f)) sofa(b, f, sw > 1.6 ? 2 : 1);
+      if (b.place_against_wall(sw, 0.95, f)) sofa(b, f, sw > 1.6 ? 2 : 1, sw);
     }
   } else {
     const int seats = rng.uniform_int(2, 3);
     const double sw = seats * 0.7 + 0.4;
     if (b.place_against_wall(sw, 0.95, f)) {
-      sofa(b, f, seats);
+      sofa(b, f, seats, sw);
       focus = (f * Vector3d(0.5 * sw, 0.5, 0)).head<2>();
       if (rng.bernoulli(0.5)) {  // coffee table in front of the sofa (if the floor is free)
         const double cw = rng.uniform(0.7, 1.1), cd = rng.uniform(0.45, 0.6);
@@ -363,7 +368,7 @@ void build_home(RoomBuilder& b, const RoomParams& params) {
     }
     if (rng.bernoulli(0.5)) {
       const double sw2 = rng.uniform(1.0, 1.6);
-      if (b.place_against_wall(sw2, 0.95, f)) sofa(b, f, 1);
+      if (b.place_against_wall(sw2, 0.95, f)) sofa(b, f, 1, sw2);
     }
   }
   // Desks / dining tables with chairs; side tables with drawers.

@@ -218,26 +218,26 @@ std::pair<double, double> pure_share_with_and_without(const char* kind, std::uin
 TEST(SlowSimulatedQuality, CreaseSplitFreesASofaBack) {
   // Home 9 (sim/ seed 9): its sofa's two back cushions recline by about 21 and 26 degrees, and the
   // upright frame shows above the second and beside it. The growth's plane test (25 degrees)
-  // takes the frame's strips into the cushions' region (40,814 points, 14% of them the frame's);
-  // the crease split cuts them off (pure share measured 0.8801 against 0.8485 without it; since
-  // session 21's wall-panel fix changed this room, 0.9217 against 0.8896).
+  // takes the frame's strips into the cushions' region (40,814 points, 14% of them the frame's,
+  // measured before session 21); the crease split cuts them off (pure share measured 0.8801
+  // against 0.8485 without it; since session 21's wall-panel fix changed this room, 0.9217
+  // against 0.8896).
   const auto [with, without] =
       pure_share_with_and_without("home", 9, &SegmentationParams::voxel_split_crease_deg, 0.0);
   EXPECT_GE(with, without + 0.025);
-  EXPECT_GE(with, 0.87);
+  EXPECT_GE(with, 0.91);
 }
 
 TEST(SlowSimulatedQuality, StepBandsLeaveOutVoxelsOffTheFace) {
-  // Home 49 (sim/ seed 49): one sofa's seat cushion fronts stand proud of the frame's front
-  // below them. Without voxel_slab_band_outlier the stepped band's fit finds no step there, and
-  // the frame's front segment (37,498 points) holds the cushions' fronts (1,602 points, sofaBase)
-  // and 807 floor points: 93.5% pure. With it that segment is pure (pure share measured 0.9328
-  // against 0.9041). (Until session 21 this test ran on home 6, whose room the simulator's
-  // wall-panel fix changed; the rule now costs that home 0.025.)
+  // Home 49 (sim/ seed 49): one sofa's seat cushion fronts stand 1 cm proud of the frame's front
+  // below them (sim/'s sofa). Without voxel_slab_band_outlier the frame's front segment (37,604
+  // points) holds 1,680 sofaBase and 847 floor points: 93.2% pure. With it no impure segment holds
+  // that front (pure share measured 0.9509 against 0.9222). (Until session 21 this test ran on home
+  // 6, whose room the simulator's fixes of that session changed.)
   const auto [with, without] =
       pure_share_with_and_without("home", 49, &SegmentationParams::voxel_slab_band_outlier, 0.0);
   EXPECT_GE(with, without + 0.02);
-  EXPECT_GE(with, 0.92);
+  EXPECT_GE(with, 0.94);
 }
 
 }  // namespace

@@ -4,9 +4,14 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
+#include <iostream>
 #include <map>
 #include <set>
+#include <string>
+#include <vector>
 
 #include "scenelab/core/error.hpp"
 #include "scenelab/sim/ground_truth_stats.hpp"
@@ -254,7 +259,7 @@ TEST(SimRoom, EveryClassIsInAtLeastFiveOf24Rooms) {
   }
 }
 
-// The world-axis-aligned bounds of a box (the room's boxes are turned about z only).
+// The world-axis-aligned bounds of a box (its eight corners: any turn).
 Eigen::AlignedBox3d world_bounds(const Box& b) {
   Eigen::AlignedBox3d out;
   for (int c = 0; c < 8; ++c)
@@ -265,7 +270,10 @@ Eigen::AlignedBox3d world_bounds(const Box& b) {
 }
 
 // Doors, pictures and boards hang on walls. No two of them overlap, none covers a window, and the
-// 0.8 m in front of a door is clear of everything standing in the room.
+// 0.8 m from the wall in front of a door are clear of everything standing in the room. (sim/ checks
+// the swing against the floor space it reserves; some things are drawn a little larger than their
+// reservation, such as a reclined chair back or a TV wider than its stand, so on other seeds this
+// could fail where sim/ saw no conflict.)
 TEST(SimRoom, WallPanelsDoNotOverlapAndDoorsSwingFree) {
   int panels = 0, doors = 0;
   for (const char* kind : {"office", "home"})
@@ -303,7 +311,8 @@ TEST(SimRoom, WallPanelsDoNotOverlapAndDoorsSwingFree) {
         }
         if (kind_of(pa) != "clutter:door") continue;
         ++doors;
-        // The swing: the door's footprint pushed 0.8 m into the room, up to 2 m.
+        // The swing: the door's footprint, from the wall (the door's back) 0.8 m into the room, up
+        // to 2 m.
         const Eigen::Vector3d inward =
             (Eigen::Vector3d(room.width, room.depth, 0.0) * 0.5 - ba.center())
                 .cwiseProduct(Eigen::Vector3d::Unit(thin));
@@ -311,9 +320,9 @@ TEST(SimRoom, WallPanelsDoNotOverlapAndDoorsSwingFree) {
         swing.min().z() = 0.02;
         swing.max().z() = 2.0;
         if (inward(thin) > 0.0)
-          swing.max()(thin) += 0.8;
+          swing.max()(thin) = ba.min()(thin) + 0.8;
         else
-          swing.min()(thin) -= 0.8;
+          swing.min()(thin) = ba.max()(thin) - 0.8;
         for (std::size_t i = 0; i < room.boxes.size(); ++i) {
           const std::string k = kind_of(room.boxes[i]);
           if (i == panel[a] || k == "wall" || k == "floor" || k == "clutter:ceiling") continue;
@@ -326,6 +335,35 @@ TEST(SimRoom, WallPanelsDoNotOverlapAndDoorsSwingFree) {
   // The check saw panels and doors at all.
   EXPECT_GE(panels, 60);
   EXPECT_GE(doors, 15);
+}
+
+// Everything but the structure (walls, windows, floor, ceiling) stands inside the room. (Until
+// session 21 a sofa of two or three seats could be drawn up to 0.62 m wider than its reserved
+// spot, and so through the next wall when that spot was near a corner.) Known and not fixed: a
+// chair's reclined back or a laptop's screen can reach a few centimetres into the wall it stands
+// against (seeds 1-30: up to 8.2 cm), so those get kLeanSlack.
+TEST(SimRoom, FurnitureAndClutterStayInsideTheRoom) {
+  constexpr double kSlack = 0.01;      // metres: the small tilts of tiles, seats and paper
+  constexpr double kLeanSlack = 0.10;  // metres: chairs and laptops
+  int leaning = 0;
+  for (const char* kind : {"office", "home"})
+    for (std::uint64_t seed = 1; seed <= 30; ++seed) {
+      const RoomModel room = generate_room(kind, seed);
+      for (std::size_t i = 0; i < room.boxes.size(); ++i) {
+        const Box& b = room.boxes[i];
+        const std::string& k = room.objects[static_cast<std::size_t>(b.instance)].kind;
+        if (k == "wall" || k == "floor" || k == "clutter:ceiling") continue;
+        const Eigen::AlignedBox3d wb = world_bounds(b);
+        const double out =
+            std::max({-wb.min().x(), -wb.min().y(), -wb.min().z(), wb.max().x() - room.width,
+                      wb.max().y() - room.depth, wb.max().z() - room.height});
+        const bool leans = k == "chair" || k == "laptop";
+        if (leans && out > kSlack) ++leaning;
+        EXPECT_LE(out, leans ? kLeanSlack : kSlack)
+            << kind << " " << seed << ": box " << i << " (" << k << ") reaches outside the room";
+      }
+    }
+  std::cout << "chair and laptop boxes reaching more than 1 cm into a wall: " << leaning << "\n";
 }
 
 // PCA plane (centroid, unit normal) of the points of ground-truth piece `piece` seen in `view`.
