@@ -189,8 +189,9 @@ void sofa(RoomBuilder& b, const Eigen::Isometry3d& f, int seats, double width) {
   const int inst = b.instance("sofa", "sofaBase");
   const Vector3f fabric = pick(rng, fabrics());
   const double cw_drawn = rng.uniform(0.55, 0.85), arm_w = rng.uniform(0.15, 0.26);
-  // The sofa stays within the `width` its spot was reserved for (session 21: until then a sofa of
-  // 2-3 seats could be up to 0.62 m wider, into the next wall or furniture): narrower cushions.
+  // The sofa stays within the `width` its spot was reserved for (session 21: until then any sofa
+  // could be wider, one seat by up to 0.37 m, two or three by up to 0.62 m, into the next wall or
+  // what stood beside it): narrower cushions.
   const double cw = std::min(cw_drawn, (width - 2 * arm_w) / seats);
   const double depth = rng.uniform(0.8, 0.95), seat_top = rng.uniform(0.40, 0.46);
   const double ct = rng.uniform(0.07, 0.12), base_top = seat_top - ct;

@@ -338,10 +338,10 @@ TEST(SimRoom, WallPanelsDoNotOverlapAndDoorsSwingFree) {
 }
 
 // Everything but the structure (walls, windows, floor, ceiling) stands inside the room. (Until
-// session 21 a sofa of two or three seats could be drawn up to 0.62 m wider than its reserved
-// spot, and so through the next wall when that spot was near a corner.) Known and not fixed: a
-// chair's reclined back or a laptop's screen can reach a few centimetres into the wall it stands
-// against (seeds 1-30: up to 8.2 cm), so those get kLeanSlack.
+// session 21 a sofa could be drawn wider than its reserved spot, one seat by up to 0.37 m, two
+// or three by up to 0.62 m, and so through the next wall when that spot was near a corner.)
+// Known and not fixed: a chair's reclined back or a laptop's screen can reach a few centimetres
+// into the wall it stands against (seeds 1-30: up to 8.2 cm), so those get kLeanSlack.
 TEST(SimRoom, FurnitureAndClutterStayInsideTheRoom) {
   constexpr double kSlack = 0.01;      // metres: the small tilts of tiles, seats and paper
   constexpr double kLeanSlack = 0.10;  // metres: chairs and laptops
