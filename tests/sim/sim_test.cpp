@@ -269,6 +269,15 @@ Eigen::AlignedBox3d world_bounds(const Box& b) {
   return out;
 }
 
+// What a box belongs to ("wall", "chair", "clutter:door", ...), and whether that is the room's
+// structure (walls with their windows, floor tiles, ceiling).
+const std::string& kind_of(const RoomModel& room, const Box& b) {
+  return room.objects[static_cast<std::size_t>(b.instance)].kind;
+}
+bool structure(const std::string& kind) {
+  return kind == "wall" || kind == "floor" || kind == "clutter:ceiling";
+}
+
 // Doors, pictures and boards hang on walls. No two of them overlap, none covers a window, and the
 // 0.8 m from the wall in front of a door are clear of everything standing in the room. (sim/ checks
 // the swing against the floor space it reserves; some things are drawn a little larger than their
@@ -279,12 +288,9 @@ TEST(SimRoom, WallPanelsDoNotOverlapAndDoorsSwingFree) {
   for (const char* kind : {"office", "home"})
     for (std::uint64_t seed = 1; seed <= 30; ++seed) {
       const RoomModel room = generate_room(kind, seed);
-      const auto kind_of = [&](const Box& b) {
-        return room.objects[static_cast<std::size_t>(b.instance)].kind;
-      };
       std::vector<std::size_t> panel, window;
       for (std::size_t i = 0; i < room.boxes.size(); ++i) {
-        const std::string k = kind_of(room.boxes[i]);
+        const std::string& k = kind_of(room, room.boxes[i]);
         if (k == "clutter:door" || k == "clutter:picture" || k == "clutter:board")
           panel.push_back(i);
         if (room.boxes[i].material[0] == Material::kGlass) window.push_back(i);
@@ -309,7 +315,7 @@ TEST(SimRoom, WallPanelsDoNotOverlapAndDoorsSwingFree) {
           bw.max()(thin) = ba.max()(thin);
           EXPECT_FALSE(ba.intersects(bw)) << where << ": panel " << panel[a] << " covers a window";
         }
-        if (kind_of(pa) != "clutter:door") continue;
+        if (kind_of(room, pa) != "clutter:door") continue;
         ++doors;
         // The swing: the door's footprint, from the wall (the door's back) 0.8 m into the room, up
         // to 2 m.
@@ -324,8 +330,8 @@ TEST(SimRoom, WallPanelsDoNotOverlapAndDoorsSwingFree) {
         else
           swing.min()(thin) = ba.max()(thin) - 0.8;
         for (std::size_t i = 0; i < room.boxes.size(); ++i) {
-          const std::string k = kind_of(room.boxes[i]);
-          if (i == panel[a] || k == "wall" || k == "floor" || k == "clutter:ceiling") continue;
+          const std::string& k = kind_of(room, room.boxes[i]);
+          if (i == panel[a] || structure(k)) continue;
           EXPECT_FALSE(swing.intersects(world_bounds(room.boxes[i])))
               << where << ": box " << i << " (" << k << ") stands in door " << panel[a]
               << "'s swing";
@@ -351,8 +357,8 @@ TEST(SimRoom, FurnitureAndClutterStayInsideTheRoom) {
       const RoomModel room = generate_room(kind, seed);
       for (std::size_t i = 0; i < room.boxes.size(); ++i) {
         const Box& b = room.boxes[i];
-        const std::string& k = room.objects[static_cast<std::size_t>(b.instance)].kind;
-        if (k == "wall" || k == "floor" || k == "clutter:ceiling") continue;
+        const std::string& k = kind_of(room, b);
+        if (structure(k)) continue;
         const Eigen::AlignedBox3d wb = world_bounds(b);
         const double out =
             std::max({-wb.min().x(), -wb.min().y(), -wb.min().z(), wb.max().x() - room.width,
