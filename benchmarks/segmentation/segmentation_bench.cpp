@@ -169,6 +169,15 @@ BENCHMARK(BM_Scenelab_SimOffice_NoBorderPoints)
     ->UseRealTime()
     ->Iterations(3);
 
+// Session 22: the cost of the texture cut-out (voxel_texture_split = 0: off).
+void BM_Scenelab_SimOffice_NoTextureSplit(benchmark::State& state) {
+  run_with(state, sim_office(), &SegmentationParams::voxel_texture_split, 0.0);
+}
+BENCHMARK(BM_Scenelab_SimOffice_NoTextureSplit)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(3);
+
 // Session 10: the segment cap on a scene above it (home seed 1: 138 segments without the cap,
 // 132 with the default risk limit in session 10, 120 with none; 136 before session 20's last
 // resort, 118 with it).

@@ -45,6 +45,7 @@ struct SegmentOptions {
   double voxel_colour_ratio = SegmentationParams{}.voxel_colour_ratio;
   double voxel_colour_split = SegmentationParams{}.voxel_colour_split;
   double voxel_colour_split_chroma = SegmentationParams{}.voxel_colour_split_chroma;
+  double voxel_texture_split = SegmentationParams{}.voxel_texture_split;
   double voxel_split_crease_deg = SegmentationParams{}.voxel_split_crease_deg;
   std::vector<double> up{SegmentationParams{}.up.x(), SegmentationParams{}.up.y(),
                          SegmentationParams{}.up.z()};
@@ -92,6 +93,7 @@ void run(const SegmentOptions& o) {
   params.voxel_merge_colour_ratio = o.voxel_colour_ratio;
   params.voxel_colour_split = o.voxel_colour_split;
   params.voxel_colour_split_chroma = o.voxel_colour_split_chroma;
+  params.voxel_texture_split = o.voxel_texture_split;
   params.voxel_split_crease_deg = o.voxel_split_crease_deg;
   params.up = Eigen::Vector3d(o.up[0], o.up[1], o.up[2]);
   SegmentGraphParams graph_params;
@@ -202,6 +204,12 @@ const Registration kSegment{
                       "split's second test, for two colours that differ in hue or saturation "
                       "rather than brightness (voxels method; default 5; 0: off, and off with "
                       "--colour-split 0)");
+      cmd->add_option(
+          "--texture-split", o->voxel_texture_split,
+          "texture contrast (0..255): a patch whose points' brightness spreads about "
+          "their voxels' means at least this much more than on the plain surface around "
+          "it (writing on a board) is cut out of the surface's segment (voxels method; "
+          "default 25; 0: off)");
       cmd->add_option("--split-crease", o->voxel_split_crease_deg,
                       "degrees: a region of two faces whose mean normals are at least this far "
                       "apart, meeting at a crease, flat rather than curved, is cut in two "

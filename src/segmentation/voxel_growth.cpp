@@ -38,6 +38,7 @@ struct Voxels {
   std::vector<float> depth;                ///< mean distance of the voxel's points to their cameras
   std::vector<Eigen::Vector3f> to_camera;  ///< sum of the unit vectors towards the cameras
   std::vector<Eigen::Vector3f> colour;     ///< mean RGB (0..255); empty without RGB
+  std::vector<float> texture_ss;           ///< sum over the points of (brightness - voxel mean)^2
   std::vector<Eigen::Vector3f> normal;
   std::vector<float> curvature;
   std::vector<std::uint32_t> nb_begin;  ///< adjacency (26-neighbourhood), CSR
@@ -56,6 +57,7 @@ void build_voxels(const Scene& scene, const std::vector<std::uint32_t>& valid,
   vx.to_camera.resize(nv);
   const bool rgb = scene.has_rgb();
   if (rgb) vx.colour.resize(nv);
+  if (rgb) vx.texture_ss.resize(nv);
   constexpr int kSlots = 26;
   std::vector<std::uint32_t> slots(nv * kSlots);
   std::vector<std::uint8_t> used(nv, 0);
@@ -68,9 +70,15 @@ void build_voxels(const Scene& scene, const std::vector<std::uint32_t>& valid,
       Eigen::Vector3f dir = Eigen::Vector3f::Zero();
       double dsum = 0.0;
       Eigen::Vector3f csum = Eigen::Vector3f::Zero();
+      double bsum = 0.0, bsq = 0.0;
       for (std::uint32_t k = kb; k < ke; ++k) {
         const std::uint32_t o = grid.original(k);
-        if (rgb) csum += Eigen::Vector3f(scene.rgb[o][0], scene.rgb[o][1], scene.rgb[o][2]);
+        if (rgb) {
+          csum += Eigen::Vector3f(scene.rgb[o][0], scene.rgb[o][1], scene.rgb[o][2]);
+          const double br = (scene.rgb[o][0] + scene.rgb[o][1] + scene.rgb[o][2]) / 3.0;
+          bsum += br;
+          bsq += br * br;
+        }
         sum += grid.position(k).cast<double>() - ref;
         dsum += depth[o];
         const Eigen::Vector3f to = camera[o] - scene.xyz[o];
@@ -83,6 +91,7 @@ void build_voxels(const Scene& scene, const std::vector<std::uint32_t>& valid,
       vx.depth[c] = static_cast<float>(dsum / m);
       vx.to_camera[c] = dir;
       if (rgb) vx.colour[c] = csum / static_cast<float>(m);
+      if (rgb) vx.texture_ss[c] = static_cast<float>(std::max(0.0, bsq - bsum * bsum / m));
       const Eigen::Vector3f& any = grid.position(kb);
       const std::int64_t ix = grid.coord(any.x()), iy = grid.coord(any.y()),
                          iz = grid.coord(any.z());
@@ -1740,6 +1749,217 @@ void split_colours(const Voxels& vx, const SegmentationParams& params,
   }
 }
 
+/// Session 22, the texture cut-out (SegmentationParams::voxel_texture_split): a patch of fine
+/// texture on a plain surface (a board's writing on a wall, whose voxels' mean colours match the
+/// wall's) is cut out of the surface's segment. A voxel's texture is the deviation of its points'
+/// brightness (the mean of R, G, B) from the voxel's mean brightness: its own when it has kMinDof
+/// degrees of freedom (count - 1), else pooled over it and its neighbours in the segment (the sum
+/// of squares over the sum of count - 1; none below kMinDof). Pooling every voxel would spread a
+/// patch's texture one voxel out into the plain surface. Each segment of at least 2 x
+/// kMinSideVoxels voxels: two-means of the textures (1-D, weighted by points); the two means at
+/// least voxel_texture_split apart and kMinSeparation times the RMS scatter about them. The patch
+/// is the largest connected piece (26-neighbourhood within the segment) of the textured side with
+/// at least kMinSideVoxels voxels and kMinPatchPoints points. The rest's pieces of at least
+/// kMinSideVoxels voxels and voxel_min_segment_size points stay (the largest keeps the segment's
+/// rank, the others get ranks of their own); its smaller pieces (at most kMaxRestFragments of the
+/// segment's voxels in all) join the patch when they touch it. The rest must hold at least
+/// kMinRestRatio times the patch's points (texture on a large plain surface; over more of a thing
+/// it is the thing's own: a screen, a keyboard), and the texture must jump across the patch's
+/// border (the mean difference of adjacent voxels, at least kMinJump of the means' distance: not
+/// a texture that fades in). The patch stays apart from the segment's rank for the segment cap
+/// (`apart`, and inherits what the segment was kept apart from). No merge pass follows.
+void cut_textured_patches(const Voxels& vx, const SegmentationParams& params,
+                          std::vector<std::int32_t>& label, int& num_ranks, RankPairs& apart) {
+  const double min_contrast = params.voxel_texture_split;
+  if (!(min_contrast > 0.0) || vx.texture_ss.empty()) return;
+  constexpr double kMinDof = 6.0;
+  constexpr double kMinSeparation = 3.0;
+  constexpr double kMinJump = 0.3;
+  constexpr double kMinPatchPoints = 1000.0;
+  constexpr double kMaxRestFragments = 0.05;
+  constexpr double kMinRestRatio = 3.0;
+  constexpr std::size_t kMinSideVoxels = 30;
+  constexpr int kRounds = 20;
+  const auto min_points = static_cast<double>(params.voxel_min_segment_size);
+  const std::size_t nv = vx.size();
+  const auto nr = static_cast<std::size_t>(num_ranks);
+  std::vector<std::vector<std::uint32_t>> members(nr);
+  for (std::size_t c = 0; c < nv; ++c)
+    if (label[c] != kNone)
+      members[static_cast<std::size_t>(label[c])].push_back(static_cast<std::uint32_t>(c));
+  std::vector<std::int32_t> local(nv, -1);
+  std::vector<std::uint8_t> side;
+  std::vector<std::int32_t> comp;
+  std::vector<std::vector<std::uint32_t>> pieces;
+  std::vector<std::uint32_t> stack;
+  std::vector<double> t;
+  const auto points_of = [&](const std::vector<std::uint32_t>& piece) {
+    double pts = 0.0;
+    for (std::uint32_t v : piece) pts += vx.count[v];
+    return pts;
+  };
+  for (std::size_t r = 0; r < nr; ++r) {
+    const std::vector<std::uint32_t>& region = members[r];
+    const std::size_t n = region.size();
+    if (n < 2 * kMinSideVoxels) continue;
+    // A pooled texture is at most the largest of its voxels' own (an RMS), so the textured side's
+    // mean can reach min_contrast only if some voxel's own texture does: most segments stop here.
+    double most = 0.0;
+    for (std::uint32_t v : region)
+      if (vx.count[v] >= 2) most = std::max(most, vx.texture_ss[v] / (vx.count[v] - 1.0));
+    if (most < min_contrast * min_contrast) continue;
+    for (std::size_t i = 0; i < n; ++i) local[region[i]] = static_cast<std::int32_t>(i);
+    const auto weight_of = [&](std::size_t i) { return static_cast<double>(vx.count[region[i]]); };
+    t.assign(n, std::numeric_limits<double>::quiet_NaN());
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::uint32_t v = region[i];
+      const double own_dof = vx.count[v] - 1.0;
+      if (own_dof >= kMinDof) {
+        t[i] = std::sqrt(vx.texture_ss[v] / own_dof);
+        continue;
+      }
+      double ss = vx.texture_ss[v], dof = own_dof;
+      for (std::uint32_t k = vx.nb_begin[v]; k < vx.nb_begin[v + 1]; ++k) {
+        if (local[vx.nb[k]] < 0) continue;
+        ss += vx.texture_ss[vx.nb[k]];
+        dof += vx.count[vx.nb[k]] - 1.0;
+      }
+      if (dof >= kMinDof) t[i] = std::sqrt(ss / dof);
+    }
+    // Two-means of the textures (voxels without one take no part).
+    double lo = 0.0, hi = 0.0, at = 0.0, m = 0.0;
+    for (std::size_t i = 0; i < n; ++i)
+      if (!std::isnan(t[i])) {
+        at += weight_of(i) * t[i];
+        m += weight_of(i);
+      }
+    bool ok = m > 0.0;
+    if (ok) at /= m;
+    for (int round = 0; round < kRounds && ok; ++round) {
+      double s0 = 0.0, w0 = 0.0, s1 = 0.0, w1 = 0.0;
+      for (std::size_t i = 0; i < n; ++i) {
+        if (std::isnan(t[i])) continue;
+        (t[i] > at ? s1 : s0) += weight_of(i) * t[i];
+        (t[i] > at ? w1 : w0) += weight_of(i);
+      }
+      ok = w0 > 0.0 && w1 > 0.0;
+      if (!ok) break;
+      lo = s0 / w0;
+      hi = s1 / w1;
+      const double next = 0.5 * (lo + hi);
+      if (next == at) break;
+      at = next;
+    }
+    if (ok) {
+      double scatter = 0.0;
+      for (std::size_t i = 0; i < n; ++i)
+        if (!std::isnan(t[i])) {
+          const double d = t[i] - (t[i] > at ? hi : lo);
+          scatter += weight_of(i) * d * d;
+        }
+      scatter = std::sqrt(scatter / m);
+      ok = hi - lo >= min_contrast && hi - lo >= kMinSeparation * scatter;
+    }
+    side.assign(n, 0);
+    for (std::size_t i = 0; ok && i < n; ++i) side[i] = !std::isnan(t[i]) && t[i] > at ? 1 : 0;
+    // The patch: the largest piece of the textured side with at least kMinSideVoxels voxels and
+    // kMinPatchPoints points.
+    if (ok) {
+      side_pieces(vx, region, local, side, comp, pieces, stack);
+      std::size_t best = pieces.size();
+      for (std::size_t c = 0; c < pieces.size(); ++c)
+        if (side[static_cast<std::size_t>(local[pieces[c].front()])] == 1 &&
+            pieces[c].size() >= kMinSideVoxels &&
+            points_of(pieces[c]) >= std::max(min_points, kMinPatchPoints) &&
+            (best == pieces.size() || pieces[c].size() > pieces[best].size()))
+          best = c;
+      ok = best < pieces.size();
+      for (std::size_t i = 0; ok && i < n; ++i)
+        side[i] = comp[i] == static_cast<std::int32_t>(best) ? 1 : 0;
+    }
+    if (ok) {
+      // The rest's pieces.
+      side_pieces(vx, region, local, side, comp, pieces, stack);
+      std::size_t small = 0, large = 0;
+      double rest_points = 0.0, patch_points = 0.0;
+      for (const std::vector<std::uint32_t>& piece : pieces) {
+        const double pts = points_of(piece);
+        if (side[static_cast<std::size_t>(local[piece.front()])] == 1) {
+          patch_points += pts;
+          continue;
+        }
+        rest_points += pts;
+        if (piece.size() >= kMinSideVoxels && pts >= min_points)
+          ++large;
+        else
+          small += piece.size();
+      }
+      ok = large >= 1 && static_cast<double>(small) <= kMaxRestFragments * static_cast<double>(n) &&
+           rest_points >= kMinRestRatio * patch_points;
+    }
+    if (ok) {
+      // The texture jumps across the patches' border.
+      double jump = 0.0;
+      std::size_t pairs = 0;
+      for (std::size_t i = 0; i < n; ++i) {
+        if (side[i] != 0 || std::isnan(t[i])) continue;
+        const std::uint32_t v = region[i];
+        for (std::uint32_t k = vx.nb_begin[v]; k < vx.nb_begin[v + 1]; ++k) {
+          const std::int32_t j = local[vx.nb[k]];
+          if (j < 0 || side[static_cast<std::size_t>(j)] != 1 ||
+              std::isnan(t[static_cast<std::size_t>(j)]))
+            continue;
+          jump += t[static_cast<std::size_t>(j)] - t[i];
+          ++pairs;
+        }
+      }
+      ok = pairs > 0 && jump / static_cast<double>(pairs) >= kMinJump * (hi - lo);
+    }
+    if (ok) {
+      // The patch's rank (taken when the walk over the pieces first meets it).
+      std::int32_t patch = -1;
+      const auto patch_rank = [&] {
+        if (patch < 0) {
+          patch = num_ranks++;
+          inherit_apart(apart, static_cast<std::uint32_t>(r), static_cast<std::uint32_t>(patch));
+          apart.emplace_back(static_cast<std::uint32_t>(r), static_cast<std::uint32_t>(patch));
+        }
+        return patch;
+      };
+      std::size_t largest_rest = pieces.size();
+      for (std::size_t c = 0; c < pieces.size(); ++c)
+        if (side[static_cast<std::size_t>(local[pieces[c].front()])] == 0 &&
+            (largest_rest == pieces.size() || pieces[c].size() > pieces[largest_rest].size()))
+          largest_rest = c;
+      for (std::size_t c = 0; c < pieces.size(); ++c) {
+        std::int32_t to = static_cast<std::int32_t>(r);
+        if (side[static_cast<std::size_t>(local[pieces[c].front()])] == 1) {
+          for (std::uint32_t v : pieces[c]) label[v] = patch_rank();
+          continue;
+        }
+        if (pieces[c].size() < kMinSideVoxels || points_of(pieces[c]) < min_points) {
+          // A small piece of the rest: to the patch if it touches it (else it stays).
+          for (std::size_t q = 0; q < pieces[c].size() && to == static_cast<std::int32_t>(r); ++q) {
+            const std::uint32_t v = pieces[c][q];
+            for (std::uint32_t k = vx.nb_begin[v]; k < vx.nb_begin[v + 1]; ++k) {
+              const std::int32_t j = local[vx.nb[k]];
+              if (j >= 0 && side[static_cast<std::size_t>(j)] == 1) {
+                to = patch_rank();
+                break;
+              }
+            }
+          }
+        } else if (c != largest_rest) {
+          to = num_ranks++;
+          inherit_apart(apart, static_cast<std::uint32_t>(r), static_cast<std::uint32_t>(to));
+        }
+        for (std::uint32_t v : pieces[c]) label[v] = to;
+      }
+    }
+    for (std::uint32_t v : region) local[v] = -1;
+  }
+}
+
 /// The points of each rank's voxels (dropped voxels, kNone, count for none).
 std::vector<std::int64_t> rank_points(const Voxels& vx, const std::vector<std::int32_t>& label,
                                       int num_ranks) {
@@ -2629,6 +2849,7 @@ VoxelGrowth grow_voxels(const Scene& scene, const std::vector<std::uint32_t>& va
     apply(label, apart, merge_segments(vx, label, ranks, p, tau, origin, apart));
     apply(label, apart, merge_leftovers(vx, label, ranks, p, tau, apart));
     split_colours(vx, p, label, ranks, apart);
+    cut_textured_patches(vx, p, label, ranks, apart);
     apply(label, apart, cap_segments(vx, label, ranks, p, tau, apart));
     if (p.voxel_min_segment_size < params.voxel_min_segment_size && p.voxel_max_segments > 0) {
       // Still over the cap: the smallest segments below params' minimum size are absorbed (as

@@ -341,6 +341,19 @@ TEST(CliSegment, ColourSplitChroma) {
                         "voxel_colour_split_chroma", bad);
 }
 
+TEST(CliSegment, TextureSplit) {
+  // A plain floor with a 24 cm square of writing whose voxels' mean colours are the floor's
+  // (testing::written_floor): only the texture cut-out cuts the square out.
+  test::TempDir dir;
+  const std::string in = expect_option_reaches_library(
+      dir, testing::written_floor(testing::written_square(64.0f, 0.18f, 0.42f)), "--texture-split",
+      &SegmentationParams::voxel_texture_split, {"0", "25"});
+  const fs::path bad = dir.path() / "bad";
+  expect_one_line_error(
+      run_cli("segment " + in + " --out '" + bad.string() + "' --method voxels --texture-split -1"),
+      "voxel_texture_split", bad);
+}
+
 TEST(CliSegment, SplitCrease) {
   // Two flat faces at a 20-degree crease (testing::creased_surface): only the crease split cuts
   // the region the growth makes.

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <random>
 #include <vector>
@@ -253,6 +254,30 @@ inline Scene sofa_front(float proud, float band, float top_x0 = 0.3f, float top_
   }
   s.rgb.assign(s.size(), Rgb{90, 80, 70});
   return s;
+}
+
+/// A 0.6 m x 0.6 m floor (z = 0, a point every 2.5 mm) seen from 1.3 m above its centre, grey
+/// 128, where the points for which amp(x, y) > 0 are written: their rows (along x, 2.5 mm apart)
+/// alternate between 128 - amp and 128 + amp. Every 1.5 cm voxel holds three rows of each, so its
+/// mean colour is the floor's and its points' brightness deviates from it by amp.
+inline Scene written_floor(const std::function<float(float, float)>& amp) {
+  Scene s;
+  s.sensor_origin = Eigen::Vector3d(0.3, 0.3, 1.3);
+  for (int i = 0; i < 240; ++i)
+    for (int j = 0; j < 240; ++j) {
+      const float x = 0.00125f + 0.0025f * static_cast<float>(i);
+      const float y = 0.00125f + 0.0025f * static_cast<float>(j);
+      s.xyz.emplace_back(x, y, 0.0f);
+      const float a = std::max(0.0f, amp(x, y));
+      const auto g = static_cast<std::uint8_t>(std::lround(128.0f + (j % 2 == 0 ? -a : a)));
+      s.rgb.push_back(Rgb{g, g, g});
+    }
+  return s;
+}
+
+/// For written_floor: amp inside the square [lo, hi)^2, 0 outside.
+inline std::function<float(float, float)> written_square(float amp, float lo, float hi) {
+  return [=](float x, float y) { return x >= lo && x < hi && y >= lo && y < hi ? amp : 0.0f; };
 }
 
 }  // namespace scenelab::testing

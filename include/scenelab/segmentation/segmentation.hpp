@@ -410,6 +410,18 @@ struct SegmentationParams {
   /// decide; docs/results.md, "Session 15"). 0 turns it off; off too when voxel_colour_split is 0.
   /// >= 0, finite.
   double voxel_colour_split_chroma = 5.0;
+  /// Session 22, the texture cut-out, after the colour split: a patch of fine texture on a plain
+  /// surface, whose voxels' mean colours match the surface's (a board's writing on a wall: voxels
+  /// of ink and paper average to the wall's grey), is cut out of the surface's segment. A voxel's
+  /// texture is the deviation of its points' brightness (mean of R, G, B) from the voxel's mean,
+  /// pooled over it and its neighbours in the segment. The textures of a segment's voxels are cut
+  /// in two by two-means; the two means must be at least this far apart (0..255) and 3 times the
+  /// scatter about them; each connected piece of the textured side of at least 30 voxels and 1,000
+  /// points is cut out, the rest must keep a large piece, and the texture must jump across the
+  /// border (at least 0.3 of the means' distance: not a texture that fades in).
+  /// docs/segmentation.md, step 5a, and docs/results.md, "Session 22". 0 turns it off; no effect
+  /// without RGB. >= 0, finite.
+  double voxel_texture_split = 25.0;
   /// Session 10: the segment cap (0: none), after the leftover merge and before the border points
   /// and the slab edges (which only move points and voxels between existing segments, so the
   /// count cannot grow after it). While more than this many segments hold voxels, the join of

@@ -141,6 +141,8 @@ inline void validate(const SegmentationParams& params) {
   if (!(params.voxel_colour_split_chroma >= 0.0) ||
       !std::isfinite(params.voxel_colour_split_chroma))
     fail("voxel_colour_split_chroma", "must be finite and >= 0 (0: off)");
+  if (!(params.voxel_texture_split >= 0.0) || !std::isfinite(params.voxel_texture_split))
+    fail("voxel_texture_split", "must be finite and >= 0 (0: off)");
   if (params.voxel_max_segments < 0) fail("voxel_max_segments", "must be >= 0 (0: no cap)");
   if (!(params.voxel_max_segments_risk >= 0.0))
     fail("voxel_max_segments_risk", "must be >= 0 (infinity: no limit)");
