@@ -2,9 +2,10 @@
 // points -> voxels (centroid, mean camera distance and direction) -> PCA normals over the voxel
 // centroids in a depth-scaled ball -> region growing over 26-adjacent voxels (flattest seeds first)
 // -> split of grown regions made of two parallel surfaces -> merge pass over adjacent segments ->
-// small-segment policy -> leftover merge -> segment cap -> labels back to the points, where the
-// points of voxels at a segment border may go to an adjacent segment (border points) -> slab edges
-// -> segments that the border points left below the minimum size give their points away.
+// small-segment policy -> leftover merge -> colour split -> texture cut-out -> segment cap ->
+// labels back to the points, where the points of voxels at a segment border may go to an adjacent
+// segment (border points) -> slab edges -> segments that the border points left below the minimum
+// size give their points away.
 #include "voxel_growth.hpp"
 
 #include <Eigen/Cholesky>
@@ -1759,15 +1760,19 @@ void split_colours(const Voxels& vx, const SegmentationParams& params,
 /// kMinSideVoxels voxels: two-means of the textures (1-D, weighted by points); the two means at
 /// least voxel_texture_split apart and kMinSeparation times the RMS scatter about them. The patch
 /// is the largest connected piece (26-neighbourhood within the segment) of the textured side with
-/// at least kMinSideVoxels voxels and kMinPatchPoints points. The rest's pieces of at least
-/// kMinSideVoxels voxels and voxel_min_segment_size points stay (the largest keeps the segment's
-/// rank, the others get ranks of their own); its smaller pieces (at most kMaxRestFragments of the
-/// segment's voxels in all) join the patch when they touch it. The rest must hold at least
-/// kMinRestRatio times the patch's points (texture on a large plain surface; over more of a thing
-/// it is the thing's own: a screen, a keyboard), and the texture must jump across the patch's
-/// border (the mean difference of adjacent voxels, at least kMinJump of the means' distance: not
-/// a texture that fades in). The patch stays apart from the segment's rank for the segment cap
-/// (`apart`, and inherits what the segment was kept apart from). No merge pass follows.
+/// at least kMinSideVoxels voxels and kMinPatchPoints (and voxel_min_segment_size) points. The
+/// rest's pieces of at least kMinSideVoxels voxels and voxel_min_segment_size points stay (the
+/// piece of most voxels keeps the segment's rank, the others get ranks of their own; if that piece
+/// is itself below the size, the segment's rank can end empty); its smaller pieces (at most
+/// kMaxRestFragments of the segment's voxels in all) join the patch when they touch it. The rest
+/// must hold at least kMinRestRatio times the patch's points (texture on a large plain surface;
+/// over more of a thing it is the thing's own: a screen, a keyboard), and the texture must jump
+/// across the patch's border (the mean difference of adjacent voxels, at least kMinJump of the
+/// means' distance: not a texture that fades in). The patch stays apart from the segment's rank for
+/// the segment cap
+/// (`apart`, and inherits what the segment was kept apart from); a second large piece of the rest
+/// is kept apart from the patch only when the walk over the pieces met the patch first (not
+/// fixed). No merge pass follows.
 void cut_textured_patches(const Voxels& vx, const SegmentationParams& params,
                           std::vector<std::int32_t>& label, int& num_ranks, RankPairs& apart) {
   const double min_contrast = params.voxel_texture_split;

@@ -33,8 +33,8 @@ const double kDefault = SegmentationParams{}.voxel_texture_split;
 
 TEST(VoxelTextureSplit, CutsAWrittenPatchOutOfAPlainFloor) {
   // A 24 cm square written with a deviation of 64 (9,216 points) in the middle of the floor: one
-  // segment without the cut-out (every voxel's mean is 128), two with it, cut within a voxel of
-  // the square's edge.
+  // segment without the cut-out (every voxel's mean is 128), two with it, cut along the square's
+  // edge.
   const float lo = 0.18f, hi = 0.42f;
   const Scene s = testing::written_floor(testing::written_square(64.0f, lo, hi));
   ASSERT_EQ(texture_split(s, 0.0).num_segments, 1);
@@ -69,7 +69,8 @@ TEST(VoxelTextureSplit, LeavesAFaintTextureWhole) {
 
 TEST(VoxelTextureSplit, LeavesATextureThatFadesInWhole) {
   // The deviation rises from 0 to 64 across the floor: two-means finds two halves far apart, but
-  // adjacent voxels differ by about 1.6: no border, no cut.
+  // adjacent voxels differ by about 1.6: no border, no cut. (The share rule refuses it first: the
+  // textured half is as large as the rest. So this does not test the jump on its own.)
   EXPECT_EQ(texture_split(testing::written_floor([](float x, float) { return 64.0f * x / 0.6f; }),
                           kDefault)
                 .num_segments,

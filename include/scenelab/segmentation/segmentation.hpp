@@ -413,16 +413,18 @@ struct SegmentationParams {
   /// Session 22, the texture cut-out, after the colour split: a patch of fine texture on a plain
   /// surface, whose voxels' mean colours match the surface's (a board's writing on a wall: voxels
   /// of ink and paper average to the wall's grey), is cut out of the surface's segment. A voxel's
-  /// texture is the deviation of its points' brightness (mean of R, G, B) from the voxel's mean,
-  /// pooled over it and its neighbours in the segment. The textures of a segment's voxels are cut
-  /// in two by two-means; the two means must be at least this far apart (0..255) and 3 times the
-  /// scatter about them; each connected piece of the textured side of at least 30 voxels and 1,000
-  /// points is cut out, the rest must keep a large piece, and the texture must jump across the
-  /// border (at least 0.3 of the means' distance: not a texture that fades in).
-  /// docs/segmentation.md, step 5a, and docs/results.md, "Session 22". 0 turns it off; no effect
-  /// without RGB. >= 0, finite.
+  /// texture is the deviation of its points' brightness (mean of R, G, B) from the voxel's mean:
+  /// its own from 7 points, else pooled over it and its neighbours in the segment. The textures of
+  /// a segment's voxels are cut in two by two-means; the two means must be at least this far apart
+  /// (0..255) and 3 times the scatter about them. The largest connected piece of the textured side
+  /// with at least 30 voxels and 1,000 points is cut out when the rest keeps a large piece and at
+  /// least 3 times the patch's points (texture over more of a thing is the thing's own) and the
+  /// texture jumps across the border (at least 0.3 of the means' distance: not a texture that
+  /// fades in). docs/segmentation.md, step 5a, and docs/results.md, "Session 22". 0 turns it off;
+  /// no effect without RGB. >= 0, finite.
   double voxel_texture_split = 25.0;
-  /// Session 10: the segment cap (0: none), after the leftover merge and before the border points
+  /// Session 10: the segment cap (0: none), after the leftover merge, the colour split and the
+  /// texture cut-out, and before the border points
   /// and the slab edges (which only move points and voxels between existing segments, so the
   /// count cannot grow after it). While more than this many segments hold voxels, the join of
   /// least risk is made: the risk of a joining b is the share of b's own points that all the
