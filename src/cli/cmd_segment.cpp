@@ -46,6 +46,7 @@ struct SegmentOptions {
   double voxel_colour_split = SegmentationParams{}.voxel_colour_split;
   double voxel_colour_split_chroma = SegmentationParams{}.voxel_colour_split_chroma;
   double voxel_texture_split = SegmentationParams{}.voxel_texture_split;
+  double voxel_merge_colour_jump = SegmentationParams{}.voxel_merge_colour_jump;
   double voxel_split_crease_deg = SegmentationParams{}.voxel_split_crease_deg;
   std::vector<double> up{SegmentationParams{}.up.x(), SegmentationParams{}.up.y(),
                          SegmentationParams{}.up.z()};
@@ -94,6 +95,7 @@ void run(const SegmentOptions& o) {
   params.voxel_colour_split = o.voxel_colour_split;
   params.voxel_colour_split_chroma = o.voxel_colour_split_chroma;
   params.voxel_texture_split = o.voxel_texture_split;
+  params.voxel_merge_colour_jump = o.voxel_merge_colour_jump;
   params.voxel_split_crease_deg = o.voxel_split_crease_deg;
   params.up = Eigen::Vector3d(o.up[0], o.up[1], o.up[2]);
   SegmentGraphParams graph_params;
@@ -210,6 +212,11 @@ const Registration kSegment{
           "their voxels' means at least this much more than on the plain surface around "
           "it (writing on a board) is cut out of the surface's segment (voxels method; "
           "default 25; 0: off)");
+      cmd->add_option("--merge-colour-jump", o->voxel_merge_colour_jump,
+                      "share of the two colours' distance: two large segments whose colours "
+                      "step across their border by at least this share of the distance between "
+                      "their mean colours (an edge, not shading) are not merged (voxels method; "
+                      "default 0.4; 0: off)");
       cmd->add_option("--split-crease", o->voxel_split_crease_deg,
                       "degrees: a region of two faces whose mean normals are at least this far "
                       "apart, meeting at a crease, flat rather than curved, is cut in two "

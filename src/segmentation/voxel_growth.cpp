@@ -1218,8 +1218,9 @@ RankPairs split_regions(const Voxels& vx, const SegmentationParams& params, cons
   return apart;
 }
 
-/// Merges adjacent segments whose plane fits agree and whose shared border is smooth and
-/// step-free; returns the union-find parent array over ranks (roots are the earliest rank).
+/// Merges adjacent segments whose plane fits agree, whose shared border is smooth and step-free
+/// and whose colours match and do not jump across it (voxel_merge_colour_jump); returns the
+/// union-find parent array over ranks (roots are the earliest rank).
 std::vector<std::uint32_t> merge_segments(const Voxels& vx, const std::vector<std::int32_t>& label,
                                           int num_ranks, const SegmentationParams& params,
                                           const Tolerance& tau, const Eigen::Vector3f& origin,
@@ -1229,9 +1230,10 @@ std::vector<std::uint32_t> merge_segments(const Voxels& vx, const std::vector<st
   std::iota(parent.begin(), parent.end(), 0u);
   if (!(params.voxel_merge_angle_deg > 0.0)) return parent;
   std::vector<PlaneSums> sums(nr);
+  const double jump = params.voxel_merge_colour_jump;
   const bool colour = !vx.colour.empty() && (params.voxel_merge_colour_distance > 0.0 ||
                                              params.voxel_merge_chroma_distance > 0.0 ||
-                                             params.voxel_merge_colour_ratio > 0.0);
+                                             params.voxel_merge_colour_ratio > 0.0 || jump > 0.0);
   std::vector<Eigen::Vector3d> colour_sum(colour ? nr : 0, Eigen::Vector3d::Zero());
   for (std::size_t c = 0; c < vx.size(); ++c) {
     if (label[c] == kNone) continue;
@@ -1246,6 +1248,9 @@ std::vector<std::uint32_t> merge_segments(const Voxels& vx, const std::vector<st
     /// Sums over the pairs of (lower-rank voxel - higher-rank voxel) and of both normals (the
     /// region step test, voxel_merge_region_step).
     Eigen::Vector3d diff = Eigen::Vector3d::Zero(), nsum = Eigen::Vector3d::Zero();
+    /// Sum over the pairs of (lower-rank voxel's colour - higher-rank voxel's colour): the colour
+    /// jump test (voxel_merge_colour_jump).
+    Eigen::Vector3d colour_step = Eigen::Vector3d::Zero();
   };
   std::unordered_map<std::uint64_t, Contact> contacts;
   for (std::size_t s = 0; s < vx.size(); ++s) {
@@ -1264,6 +1269,10 @@ std::vector<std::uint32_t> merge_segments(const Voxels& vx, const std::vector<st
       const Eigen::Vector3d d = a < b ? dx.cast<double>() : Eigen::Vector3d(-dx.cast<double>());
       c.diff -= d;
       c.nsum += (vx.normal[s] + vx.normal[t]).cast<double>();
+      if (colour) {
+        const Eigen::Vector3d dc = (vx.colour[s] - vx.colour[t]).cast<double>();
+        c.colour_step += a < b ? dc : Eigen::Vector3d(-dc);
+      }
     }
   }
   // Layers of one surface (voxel_layer_overlap): the voxels of each segment that touch the other.
@@ -1313,6 +1322,24 @@ std::vector<std::uint32_t> merge_segments(const Voxels& vx, const std::vector<st
     if (!(region_step > 0.0) || c.pairs < kRegionMinPairs || !(c.nsum.norm() > 0.0)) return false;
     return std::abs(c.nsum.normalized().dot(c.diff)) / c.pairs > region_step;
   };
+  // The colour jump test (voxel_merge_colour_jump): two segments of at least kJumpMinVoxels
+  // voxels whose mean colours are at least kJumpMinDistance apart, along a border of at least
+  // kJumpMinPairs pairs across which the colour steps, on average along the line between the two
+  // means, by at least `jump` of their distance: an edge between two things, not light changing
+  // over one surface (where the growth stopped because the colour had drifted from the region's
+  // mean, and neighbours across the border are alike).
+  constexpr double kJumpMinVoxels = 500.0, kJumpMinDistance = 16.0;
+  constexpr int kJumpMinPairs = 50;
+  auto colour_edge = [&](std::uint64_t key, const Contact& c) {
+    if (!colour || !(jump > 0.0) || c.pairs < kJumpMinPairs) return false;
+    const PlaneSums& lo = sums[key >> 32];
+    const PlaneSums& hi = sums[key & 0xffffffffu];
+    if (std::min(lo.m, hi.m) < kJumpMinVoxels) return false;
+    const Eigen::Vector3d d = colour_sum[key >> 32] / lo.m - colour_sum[key & 0xffffffffu] / hi.m;
+    const double distance = d.norm();
+    return distance >= kJumpMinDistance &&
+           c.colour_step.dot(d) / (distance * c.pairs) >= jump * distance;
+  };
   std::vector<std::pair<std::uint64_t, int>> candidates;
   for (const auto& [key, c] : contacts) {
     if (c.pairs < kMinPairs || c.dot < cos_local * c.pairs) continue;
@@ -1321,6 +1348,7 @@ std::vector<std::uint32_t> merge_segments(const Voxels& vx, const std::vector<st
     } else if (region_stepped(c)) {
       continue;
     }
+    if (colour_edge(key, c)) continue;
     candidates.emplace_back(key, c.pairs);
   }
   // Longest borders first; ties by the key so that the order is fixed.

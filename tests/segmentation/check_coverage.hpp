@@ -1,6 +1,6 @@
-// Test helper shared by the segmentation tests: every valid point of the scene lies in exactly
+// Test helpers shared by the segmentation tests: every valid point of the scene lies in exactly
 // one segment, invalid (non-finite) points in none, and the segmentation's own counts agree (ids
-// by decreasing size, none empty).
+// by decreasing size, none empty); and the points off their side of a cut.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -31,6 +31,15 @@ inline void check_coverage(const Scene& s, const Segmentation& seg) {
   EXPECT_EQ(count, seg.segment_size);
   for (int c : count) EXPECT_GT(c, 0);
   EXPECT_TRUE(std::is_sorted(count.rbegin(), count.rend())) << "ids not by decreasing size";
+}
+
+/// The points of a two-tone floor (synthetic_scene.hpp) off their side of a cut at y = edge:
+/// those below it not in the first point's segment, and those above it not in the last point's.
+inline int off_the_cut(const Scene& s, const Segmentation& seg, float edge) {
+  int wrong = 0;
+  for (std::size_t p = 0; p < s.size(); ++p)
+    wrong += seg.segment[p] != seg.segment[s.xyz[p].y() < edge ? 0 : s.size() - 1];
+  return wrong;
 }
 
 }  // namespace scenelab::testing

@@ -282,15 +282,16 @@ TEST(CliSegment, ColourRatio) {
 
 /// `scene` written to `dir` as a plain PCD: the CLI's labels with `option value` (voxels method)
 /// are segment_scene's with `field` at that value, for both values, and the two differ (the
-/// option does something on this cloud). Returns the PCD's path, quoted for the command line.
-std::string expect_option_reaches_library(const test::TempDir& dir, const Scene& scene,
-                                          const std::string& option,
-                                          double SegmentationParams::*field,
-                                          const std::pair<std::string, std::string>& values) {
+/// option does something on this cloud). `others` are further options for every run, and `prm`
+/// the library's parameters that they stand for. Returns the PCD's path, quoted for the command
+/// line.
+std::string expect_option_reaches_library(
+    const test::TempDir& dir, const Scene& scene, const std::string& option,
+    double SegmentationParams::*field, const std::pair<std::string, std::string>& values,
+    const std::string& others = "", SegmentationParams prm = SegmentationParams::fused_scene()) {
   write_pcd(scene, dir.path() / "in.pcd");
   const std::string in = "'" + (dir.path() / "in.pcd").string() + "'";
   const Scene read = read_point_cloud(dir.path() / "in.pcd");  // as the CLI reads it
-  SegmentationParams prm = SegmentationParams::fused_scene();
   auto labels = [&](const std::string& value) {
     prm.*field = std::stod(value);
     return segment_scene(read, prm).segment;
@@ -299,7 +300,7 @@ std::string expect_option_reaches_library(const test::TempDir& dir, const Scene&
   for (const std::string& value : {values.first, values.second}) {
     const fs::path out = dir.path() / ("out" + value);
     const CliResult r = run_cli("segment " + in + " --out '" + out.string() + "' --method voxels " +
-                                option + " " + value);
+                                others + " " + option + " " + value);
     EXPECT_EQ(r.code, 0) << r.err;
     if (r.code == 0) {
       EXPECT_EQ(read_scene_bundle(out).segment, labels(value)) << option << value;
@@ -317,11 +318,13 @@ TEST(CliSegment, SlabBand) {
 
 TEST(CliSegment, ColourSplit) {
   // Two greys 31 apart meeting at a sharp edge (testing::two_tone_floor): the colour split cuts
-  // the segment the merge pass joins.
+  // the segment the merge pass joins without its colour jump test.
   test::TempDir dir;
+  SegmentationParams no_jump = SegmentationParams::fused_scene();
+  no_jump.voxel_merge_colour_jump = 0.0;  // which would keep the two apart in the merge pass
   const std::string in = expect_option_reaches_library(
       dir, testing::two_tone_floor({120, 120, 120}, {138, 138, 138}, 1.0f, 0.0f), "--colour-split",
-      &SegmentationParams::voxel_colour_split, {"0", "16"});
+      &SegmentationParams::voxel_colour_split, {"0", "16"}, "--merge-colour-jump 0", no_jump);
   const fs::path bad = dir.path() / "bad";
   expect_one_line_error(
       run_cli("segment " + in + " --out '" + bad.string() + "' --method voxels --colour-split -1"),
@@ -352,6 +355,22 @@ TEST(CliSegment, TextureSplit) {
   expect_one_line_error(
       run_cli("segment " + in + " --out '" + bad.string() + "' --method voxels --texture-split -1"),
       "voxel_texture_split", bad);
+}
+
+TEST(CliSegment, MergeColourJump) {
+  // Two greys 31 apart meeting at a sharp edge, with the colour split off (it would cut them
+  // again): only the colour jump test keeps the merge pass from joining them.
+  test::TempDir dir;
+  SegmentationParams no_split = SegmentationParams::fused_scene();
+  no_split.voxel_colour_split = 0.0;
+  const std::string in = expect_option_reaches_library(
+      dir, testing::two_tone_floor({120, 120, 120}, {138, 138, 138}, 1.0f, 0.0f),
+      "--merge-colour-jump", &SegmentationParams::voxel_merge_colour_jump, {"0", "0.4"},
+      "--colour-split 0", no_split);
+  const fs::path bad = dir.path() / "bad";
+  expect_one_line_error(run_cli("segment " + in + " --out '" + bad.string() +
+                                "' --method voxels --merge-colour-jump -1"),
+                        "voxel_merge_colour_jump", bad);
 }
 
 TEST(CliSegment, SplitCrease) {

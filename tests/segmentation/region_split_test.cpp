@@ -41,6 +41,7 @@ float stepped(float x, float step = 0.008f) {
 }
 
 using testing::check_coverage;
+using testing::off_the_cut;
 
 /// The largest segment's share of the points with x in [x0, x1).
 double majority_share(const Scene& s, const Segmentation& seg, float x0, float x1,
@@ -915,25 +916,25 @@ TEST(VoxelSlabBand, BadParameter) {
 
 const Eigen::Vector3f kGrey(120, 120, 120), kLightGrey(138, 138, 138);  // 31 apart
 
+/// The parameters of the colour split's tests: the merges' colour jump test (session 23) off, so
+/// that the merge pass joins the two greys of a sharp edge, as it did when the split was made and
+/// still does for segments below that test's size.
+SegmentationParams colour_split_params() {
+  SegmentationParams prm = SegmentationParams::fused_scene();
+  prm.voxel_merge_colour_jump = 0.0;
+  return prm;
+}
+
 /// The segmentation of `s` with the colour split at `split` and its chroma test at `chroma` (0:
 /// off), checked for coverage.
 Segmentation colour_split(const Scene& s, double split,
                           double chroma = SegmentationParams{}.voxel_colour_split_chroma) {
-  SegmentationParams prm = SegmentationParams::fused_scene();
+  SegmentationParams prm = colour_split_params();
   prm.voxel_colour_split = split;
   prm.voxel_colour_split_chroma = chroma;
   Segmentation seg = segment_scene(s, prm);
   check_coverage(s, seg);
   return seg;
-}
-
-/// The points of a two-tone floor off their side of a cut at y = edge: those below it not in the
-/// first point's segment, and those above it not in the last point's.
-int off_the_cut(const Scene& s, const Segmentation& seg, float edge) {
-  int wrong = 0;
-  for (std::size_t p = 0; p < s.size(); ++p)
-    wrong += seg.segment[p] != seg.segment[s.xyz[p].y() < edge ? 0 : s.size() - 1];
-  return wrong;
 }
 
 /// A two-tone floor with a sharp edge at y = 0.36: one segment in `off`, two in `on`, cut within
@@ -978,7 +979,7 @@ TEST(VoxelColourSplit, CutsEachSideOnceMore) {
   ASSERT_EQ(colour_split(s, 0.0).num_segments, 1);
   const Segmentation cut = colour_split(s, 16.0);
   ASSERT_EQ(cut.num_segments, 3);
-  SegmentationParams prm = SegmentationParams::fused_scene();
+  SegmentationParams prm = colour_split_params();
   prm.voxel_max_segments = 1;
   prm.voxel_max_segments_risk = std::numeric_limits<double>::infinity();
   EXPECT_EQ(segment_scene(s, prm).segment, cut.segment);
@@ -1013,7 +1014,7 @@ TEST(VoxelColourSplit, NoSideBelowTheMinimumSizeStays) {
       inside = p;
     }
   }
-  SegmentationParams prm = SegmentationParams::fused_scene();
+  SegmentationParams prm = colour_split_params();
   prm.voxel_min_segment_size_under_cap = 0;  // the minimum sizes below are the only ones
   auto run = [&](double split, int min_size) {
     prm.voxel_colour_split = split;
@@ -1032,7 +1033,7 @@ TEST(VoxelColourSplit, NoSideBelowTheMinimumSizeStays) {
 
 TEST(VoxelColourSplit, TheSegmentCapDoesNotJoinTheSidesAgain) {
   const Scene s = testing::two_tone_floor(kGrey, kLightGrey, 1.0f, 0.0f);
-  SegmentationParams prm = SegmentationParams::fused_scene();
+  SegmentationParams prm = colour_split_params();
   prm.voxel_max_segments = 1;
   prm.voxel_max_segments_risk = std::numeric_limits<double>::infinity();  // a hard cap
   EXPECT_EQ(segment_scene(s, prm).num_segments, 2);

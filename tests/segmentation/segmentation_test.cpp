@@ -640,6 +640,7 @@ TEST(VoxelSegmentation, RegionStepTestKeepsASteppedBorderApart) {
   SegmentationParams prm = SegmentationParams::fused_scene();
   prm.voxel_merge_region_step = 0.0;  // off: the merge pass joins the halves
   prm.voxel_colour_split = 0.0;       // which the colour split would cut again (a sharp edge)
+  prm.voxel_merge_colour_jump = 0.0;  // and the colour jump test would keep apart
   const Segmentation off = segment_scene(s, prm);
   check_coverage(s, off);
   EXPECT_EQ(off.segment[low], off.segment[high]);

@@ -186,6 +186,14 @@ struct SegmentationParams {
   /// saturation only: one wall lit and in shadow passes, a grey board on a cream wall does not).
   double voxel_merge_colour_distance = 45.0;
   double voxel_merge_chroma_distance = 15.0;
+  /// Colour jump test of the merge passes (session 23; 0 turns it off): two segments of at least
+  /// 500 voxels each whose mean colours are at least 16 apart are not merged when, over a border of
+  /// at least 50 voxel pairs, the colours of the pairs' two voxels differ, on average along the
+  /// line between the two means, by at least this share of the means' distance. The merges' wide
+  /// limits above keep one wall whole in light and in shade (the growth parts it where the colour
+  /// has drifted from the region's mean, and neighbours across such a border are alike); a board
+  /// within 45 of its wall's colour meets the wall at a jump.
+  double voxel_merge_colour_jump = 0.4;
   /// Brightness ratio tests (session 11; 0 turns a test off): the growth's colour tests (the
   /// voxel reached from, its ancestors and the segment's mean) and the merges' colour test also
   /// need (max(b_a, b_b) + 10) / (min(b_a, b_b) + 10) at most this, b being the mean of the three

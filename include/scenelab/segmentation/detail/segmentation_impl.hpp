@@ -97,6 +97,8 @@ inline void validate(const SegmentationParams& params) {
   if (!(params.voxel_merge_chroma_distance >= 0.0) ||
       !std::isfinite(params.voxel_merge_chroma_distance))
     fail("voxel_merge_chroma_distance", "must be finite and >= 0 (0: off)");
+  if (!(params.voxel_merge_colour_jump >= 0.0) || !std::isfinite(params.voxel_merge_colour_jump))
+    fail("voxel_merge_colour_jump", "must be finite and >= 0 (0: off)");
   off_or_ratio(params.voxel_colour_ratio, "voxel_colour_ratio");
   off_or_ratio(params.voxel_merge_colour_ratio, "voxel_merge_colour_ratio");
   if (!(params.voxel_merge_radius >= 0.0) || !std::isfinite(params.voxel_merge_radius))
