@@ -212,6 +212,15 @@ BENCHMARK(BM_Scenelab_SimHome_NoSlabBand)
     ->UseRealTime()
     ->Iterations(3);
 
+// Session 24: the cost of the front bands (voxel_front_band = 0: off), on the same home.
+void BM_Scenelab_SimHome_NoFrontBand(benchmark::State& state) {
+  run_with(state, sim_home(), &SegmentationParams::voxel_front_band, 0.0);
+}
+BENCHMARK(BM_Scenelab_SimHome_NoFrontBand)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(3);
+
 // Session 16: the cost of the crease split (voxel_split_crease_deg = 0: off), on the 1M-point room
 // and on the home of BM_Scenelab_SimHome.
 void BM_Scenelab_FusedRoom1M_NoCrease(benchmark::State& state) {

@@ -36,6 +36,7 @@ struct SegmentOptions {
   int voxel_min_segment_size_under_cap = SegmentationParams{}.voxel_min_segment_size_under_cap;
   double voxel_slab_edge = SegmentationParams{}.voxel_slab_edge;
   double voxel_slab_band = SegmentationParams{}.voxel_slab_band;
+  double voxel_front_band = SegmentationParams{}.voxel_front_band;
   bool no_border_points = false;
   double voxel_border_colour_weight = SegmentationParams{}.voxel_border_colour_weight;
   double voxel_border_keep = SegmentationParams{}.voxel_border_keep;
@@ -84,6 +85,7 @@ void run(const SegmentOptions& o) {
   params.voxel_min_segment_size_under_cap = o.voxel_min_segment_size_under_cap;
   params.voxel_slab_edge = o.voxel_slab_edge;
   params.voxel_slab_band = o.voxel_slab_band;
+  params.voxel_front_band = o.voxel_front_band;
   params.voxel_border_points = !o.no_border_points;
   params.voxel_border_colour_weight = o.voxel_border_colour_weight;
   params.voxel_border_keep = o.voxel_border_keep;
@@ -172,6 +174,10 @@ const Registration kSegment{
                       "metres: a top's front standing proud of the face below it, down to this "
                       "below the top, joins it down to its step (voxels method; 0: off; no "
                       "effect with --slab-edge 0)");
+      cmd->add_option("--front-band", o->voxel_front_band,
+                      "metres: the top of a vertical face standing proud of the rest, down to "
+                      "this below the face's upper edge, becomes a segment of its own (a table "
+                      "top's front edge with no top seen; voxels method; 0: off)");
       cmd->add_flag("--no-border-points", o->no_border_points,
                     "every point takes its voxel's segment (voxels method; default: the points "
                     "of voxels at a segment border go to the segment whose local plane and "

@@ -2,10 +2,10 @@
 // points -> voxels (centroid, mean camera distance and direction) -> PCA normals over the voxel
 // centroids in a depth-scaled ball -> region growing over 26-adjacent voxels (flattest seeds first)
 // -> split of grown regions made of two parallel surfaces -> merge pass over adjacent segments ->
-// small-segment policy -> leftover merge -> colour split -> texture cut-out -> segment cap ->
-// labels back to the points, where the points of voxels at a segment border may go to an adjacent
-// segment (border points) -> slab edges -> segments that the border points left below the minimum
-// size give their points away.
+// small-segment policy -> leftover merge -> colour split -> texture cut-out -> front bands ->
+// segment cap -> labels back to the points, where the points of voxels at a segment border may go
+// to an adjacent segment (border points) -> slab edges -> segments that the border points left
+// below the minimum size give their points away.
 #include "voxel_growth.hpp"
 
 #include <Eigen/Cholesky>
@@ -2720,6 +2720,152 @@ std::vector<std::uint32_t> move_slab_edges(const Voxels& vx, const SegmentationP
   return moved;
 }
 
+/// Front bands (voxel_front_band, session 24): a table's or desk's top seen from a camera little
+/// above it shows its front edge face (2.5-5 cm tall in sim/, 5 mm to 2 cm proud of the drawer
+/// fronts below) but hardly its upper face, so no top segment claims the edge (move_slab_edges:
+/// the top is missing, too shallow or too small for the band) and the growth joins it with the
+/// face below. For each side segment R (its plane within kFrontVertical of vertical, at least
+/// twice voxel_min_segment_size points), R's voxels are put in columns one voxel wide along its
+/// horizontal direction; R's upper edge is the median of the columns' highest voxel centroids,
+/// and the columns whose highest voxel lies within a voxel of it, at least kMinEdgeLength of
+/// them, give a profile of (height below the edge, offset along R's plane near the edge), the top
+/// row (within half a voxel of the edge, mixed with whatever lies behind it) and the voxels more
+/// than voxel_slab_band_outlier off that plane left out. When find_step_band, looking from a voxel
+/// down to voxel_front_band, finds a step above the deepest height it tries (a best step there
+/// is most likely a deeper one, such as a sofa's seat cushion fronts, which the stepped bands
+/// join to the seat), R's voxels in those columns above the step, reached from the top row
+/// through such voxels, become a new segment, kept apart from R (the segment cap does
+/// not join them again), when they hold at least voxel_min_segment_size points and at most
+/// kFrontMaxOfSide of R's. Made before the segment cap, which counts them.
+void split_front_bands(const Voxels& vx, const SegmentationParams& params,
+                       const Eigen::Vector3f& origin, std::vector<std::int32_t>& label,
+                       int& num_ranks, RankPairs& apart) {
+  constexpr double kFrontVertical = 0.26;  // |n . up| at most this: within 15 degrees of vertical
+  constexpr double kMinEdgeLength = 0.3;   // metres of columns at R's upper edge
+  constexpr double kFrontMaxOfSide = 0.35;
+  const std::size_t nv = vx.size();
+  const std::size_t nr = static_cast<std::size_t>(num_ranks);
+  const double band = params.voxel_front_band;
+  const double vs = params.voxel_size;
+  if (!(band > vs)) return;
+  const Eigen::Vector3d up = params.up.stableNormalized();
+  auto pos = [&](std::uint32_t c) {
+    return Eigen::Vector3d((vx.centroid[c] - origin).cast<double>());
+  };
+  const VoxelsByLabel by_segment = voxels_by_label(label, nr);
+  std::vector<std::int64_t> points(nr, 0);
+  for (std::size_t c = 0; c < nv; ++c)
+    if (label[c] != kNone) points[static_cast<std::size_t>(label[c])] += vx.count[c];
+  struct Band {
+    std::int64_t points = 0;
+    std::int32_t r = kNone;
+    std::vector<std::uint32_t> voxels;
+  };
+  std::vector<Band> bands;
+  std::vector<char> in(nv, 0);
+  for (std::size_t r = 0; r < nr; ++r) {
+    if (points[r] < 2 * static_cast<std::int64_t>(params.voxel_min_segment_size)) continue;
+    const std::uint32_t* first = by_segment.voxels.data() + by_segment.begin[r];
+    const std::uint32_t* last = by_segment.voxels.data() + by_segment.begin[r + 1];
+    PlaneSums sums;
+    for (const std::uint32_t* v = first; v != last; ++v)
+      sums.add(pos(*v), vx.normal[*v].cast<double>());
+    if (sums.m < 3.0) continue;
+    const PlaneFit fit = sums.fit();
+    if (std::abs(fit.normal.dot(up)) > kFrontVertical) continue;
+    const Eigen::Vector3d along = up.cross(fit.normal).normalized();
+    auto column_of = [&](std::uint32_t c) {
+      return static_cast<std::int64_t>(std::floor(along.dot(pos(c)) / vs));
+    };
+    std::int64_t lo = std::numeric_limits<std::int64_t>::max(), hi = -lo;
+    for (const std::uint32_t* v = first; v != last; ++v) {
+      lo = std::min(lo, column_of(*v));
+      hi = std::max(hi, column_of(*v));
+    }
+    std::vector<double> top(static_cast<std::size_t>(hi - lo + 1),
+                            -std::numeric_limits<double>::infinity());
+    for (const std::uint32_t* v = first; v != last; ++v) {
+      double& t = top[static_cast<std::size_t>(column_of(*v) - lo)];
+      t = std::max(t, up.dot(pos(*v)));
+    }
+    std::vector<double> tops;
+    for (const double t : top)
+      if (std::isfinite(t)) tops.push_back(t);
+    std::nth_element(tops.begin(), tops.begin() + static_cast<std::ptrdiff_t>(tops.size() / 2),
+                     tops.end());
+    const double edge = tops[tops.size() / 2];
+    int columns = 0;
+    std::vector<char> column(top.size(), 0);
+    for (std::size_t k = 0; k < top.size(); ++k)
+      if (std::abs(top[k] - edge) <= vs) {
+        column[k] = 1;
+        ++columns;
+      }
+    if (columns * vs < kMinEdgeLength) continue;
+    auto height = [&](std::uint32_t c) { return up.dot(pos(c)) - edge; };
+    auto in_columns = [&](std::uint32_t c) {
+      return column[static_cast<std::size_t>(column_of(c) - lo)] != 0;
+    };
+    // R's plane near its edge: its voxels in the columns down to the profile's depth.
+    const double profile_depth = band + kBandBelow + vs;
+    PlaneSums near;
+    for (const std::uint32_t* v = first; v != last; ++v)
+      if (in_columns(*v) && height(*v) > -profile_depth)
+        near.add(pos(*v), vx.normal[*v].cast<double>());
+    if (near.m < 3.0) continue;
+    PlaneFit pr = near.fit();
+    if (pr.normal.dot(fit.normal) < 0.0) pr.normal = -pr.normal;
+    auto offset = [&](std::uint32_t c) { return pr.normal.dot(pos(c) - pr.mean); };
+    const double outlier = params.voxel_slab_band_outlier;
+    std::vector<Eigen::Vector2d> profile;
+    for (const std::uint32_t* v = first; v != last; ++v) {
+      const double h = height(*v);
+      if (!in_columns(*v) || h <= -profile_depth || h > -0.5 * vs) continue;
+      if (outlier > 0.0 && std::abs(offset(*v)) > outlier) continue;
+      profile.emplace_back(h, offset(*v));
+    }
+    // The deepest height find_step_band tries (from -vs down in half-voxel steps): a best step
+    // there is taken for a deeper one.
+    const double deepest = -vs - std::floor((band - vs) / (0.5 * vs) + 1e-9) * 0.5 * vs;
+    const std::optional<StepBand> step = find_step_band(profile, vs, band, vs);
+    if (!step || step->height < deepest + 0.25 * vs) continue;
+    auto in_band = [&](std::uint32_t c) {
+      return label[c] == static_cast<std::int32_t>(r) && in_columns(c) && height(c) > step->height;
+    };
+    std::vector<std::uint32_t> voxels;
+    for (const std::uint32_t* v = first; v != last; ++v)
+      if (height(*v) > -0.5 * vs && in_band(*v)) {
+        in[*v] = 1;
+        voxels.push_back(*v);
+      }
+    std::int64_t n = 0;
+    for (std::size_t q = 0; q < voxels.size(); ++q) {
+      const std::uint32_t c = voxels[q];
+      n += vx.count[c];
+      for (std::uint32_t k = vx.nb_begin[c]; k < vx.nb_begin[c + 1]; ++k) {
+        const std::uint32_t e = vx.nb[k];
+        if (in[e] || !in_band(e)) continue;
+        in[e] = 1;
+        voxels.push_back(e);
+      }
+    }
+    for (const std::uint32_t c : voxels) in[c] = 0;
+    if (n < params.voxel_min_segment_size ||
+        static_cast<double>(n) > kFrontMaxOfSide * static_cast<double>(points[r]))
+      continue;
+    bands.push_back(Band{n, static_cast<std::int32_t>(r), std::move(voxels)});
+  }
+  // New ranks for the largest bands first (ties by R).
+  std::sort(bands.begin(), bands.end(), [](const Band& x, const Band& y) {
+    return std::tie(y.points, x.r) < std::tie(x.points, y.r);
+  });
+  for (const Band& b : bands) {
+    const std::int32_t fresh = num_ranks++;
+    apart.emplace_back(static_cast<std::uint32_t>(b.r), static_cast<std::uint32_t>(fresh));
+    for (const std::uint32_t c : b.voxels) label[c] = fresh;
+  }
+}
+
 /// The normal of a border point's candidate near it: the plane fit to its support voxels'
 /// centroids when they spread in two directions, else (fewer than 4 voxels, or on a line: a
 /// strip one voxel wide, whose fitted normal could be any direction across it) their mean voxel
@@ -2883,6 +3029,7 @@ VoxelGrowth grow_voxels(const Scene& scene, const std::vector<std::uint32_t>& va
     apply(label, apart, merge_leftovers(vx, label, ranks, p, tau, apart));
     split_colours(vx, p, label, ranks, apart);
     cut_textured_patches(vx, p, label, ranks, apart);
+    if (p.voxel_front_band > 0.0) split_front_bands(vx, p, origin, label, ranks, apart);
     apply(label, apart, cap_segments(vx, label, ranks, p, tau, apart));
     if (p.voxel_min_segment_size < params.voxel_min_segment_size && p.voxel_max_segments > 0) {
       // Still over the cap: the smallest segments below params' minimum size are absorbed (as

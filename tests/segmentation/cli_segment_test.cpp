@@ -316,6 +316,19 @@ TEST(CliSegment, SlabBand) {
                                 &SegmentationParams::voxel_slab_band, {"0", "0.15"});
 }
 
+TEST(CliSegment, FrontBand) {
+  // The unit tests' table front with no top (testing::table_front): the front band changes its
+  // labels.
+  test::TempDir dir;
+  const std::string in =
+      expect_option_reaches_library(dir, testing::table_front(0.006f, 0.04f), "--front-band",
+                                    &SegmentationParams::voxel_front_band, {"0", "0.075"});
+  const fs::path bad = dir.path() / "bad";
+  expect_one_line_error(
+      run_cli("segment " + in + " --out '" + bad.string() + "' --method voxels --front-band 0.5"),
+      "voxel_front_band", bad);
+}
+
 TEST(CliSegment, ColourSplit) {
   // Two greys 31 apart meeting at a sharp edge (testing::two_tone_floor): the colour split cuts
   // the segment the merge pass joins without its colour jump test.

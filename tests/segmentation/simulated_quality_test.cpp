@@ -123,6 +123,7 @@ TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
   override_from_env("SCENELAB_SIM_TEXTURE_SPLIT", params.voxel_texture_split);
   override_from_env("SCENELAB_SIM_MERGE_CHROMA", params.voxel_merge_chroma_distance);
   override_from_env("SCENELAB_SIM_MERGE_COLOUR_JUMP", params.voxel_merge_colour_jump);  // 0: off
+  override_from_env("SCENELAB_SIM_FRONT_BAND", params.voxel_front_band);                // 0: off
   override_from_env("SCENELAB_SIM_COLOUR_DISTANCE", params.voxel_colour_distance);
   override_from_env("SCENELAB_SIM_REGION_COLOUR", params.voxel_region_colour_distance);
   override_from_env("SCENELAB_SIM_MERGE_ANGLE", params.voxel_merge_angle_deg);  // 0: off

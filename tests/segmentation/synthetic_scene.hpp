@@ -256,6 +256,27 @@ inline Scene sofa_front(float proud, float band, float top_x0 = 0.3f, float top_
   return s;
 }
 
+/// A table-like front with no top in the cloud (SegmentationParams::voxel_front_band, session
+/// 24): a face 40 cm tall (x in [0, 1.2], z in [0.05, 0.45]) whose top `band` metres stand
+/// `proud` in front of the rest (y = -proud), like a table top's front edge over its drawers
+/// seen from a camera hardly above the top. Points every 5 mm, +-1 mm of noise, seen from (0.6,
+/// -1.6, 0.5).
+inline Scene table_front(float proud, float band) {
+  Scene s;
+  s.sensor_origin = Eigen::Vector3d(0.6, -1.6, 0.5);
+  std::uint64_t k = 0;
+  for (int i = 0; i < 240; ++i) {
+    const float x = 0.0025f + 0.005f * static_cast<float>(i);
+    for (int j = 0; j < 80; ++j, ++k) {
+      const float z = 0.4475f - 0.005f * static_cast<float>(j);
+      const float y = z > 0.45f - band ? -proud : 0.0f;
+      s.xyz.emplace_back(x, y + index_noise(k, 0.001f), z);
+    }
+  }
+  s.rgb.assign(s.size(), Rgb{90, 80, 70});
+  return s;
+}
+
 /// A 0.6 m x 0.6 m floor (z = 0, a point every 2.5 mm) seen from 1.3 m above its centre, grey
 /// 128, where the points for which amp(x, y) > 0 are written: their rows (along x, 2.5 mm apart)
 /// alternate between 128 - amp and 128 + amp. Every 1.5 cm voxel holds three rows of each, so its

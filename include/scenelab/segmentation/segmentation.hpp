@@ -360,6 +360,24 @@ struct SegmentationParams {
   /// proud of the frame (fitted at 6.2 mm, t 8.9, without them). 0.03: home 6 0.8585 -> 0.9199;
   /// neutral on the tuning scenes (docs/results.md, "Session 15"). >= 0, finite.
   double voxel_slab_band_outlier = 0.03;
+  /// Session 24, metres (0 turns it off; at most a voxel: off): front bands. A table top seen
+  /// from a camera little above it (sim/'s Kinect stands 1.0-1.2 m high, the tops 0.68-0.76 m)
+  /// shows its front edge face, a few centimetres tall and a few millimetres proud of the drawer
+  /// fronts below, but hardly its upper face, so no top segment is there to take the edge (the
+  /// slab edges and stepped bands above need one) and the growth joins the edge with the face
+  /// below. After the texture cut-out and before the segment cap, every side segment (its plane
+  /// within 15 degrees of vertical, at least twice voxel_min_segment_size points) whose upper
+  /// edge is level over at least 30 cm gets the stepped bands' profile below that edge (offset
+  /// along its plane against height, the edge's own row and voxels more than
+  /// voxel_slab_band_outlier off the plane left out) and fit (a step 4 mm to 2 cm proud, t at
+  /// least 5, with 6 cm of the face below it), from a voxel down to this depth; a best step at
+  /// the deepest height tried is taken for a deeper one (a sofa's seat cushion fronts) and
+  /// refused. The voxels above a step found, reached from the edge, become a segment of their
+  /// own, kept apart from the rest by the cap, when they hold at least voxel_min_segment_size
+  /// points and at most 35% of the segment's. 0.075 (tops' edges are at most 5 cm tall in sim/):
+  /// chosen on seeds 1-84 over 0.06 (pooled pure share 0.953141 off, 0.954306 at 0.06, 0.954759
+  /// at 0.075; docs/segmentation.md, step 5a; docs/results.md, "Session 24"). In [0, 0.5).
+  double voxel_front_band = 0.075;
   /// Session 9: border points, after the leftover merge and before the slab edges. Segments are
   /// made of whole voxels, so a voxel that straddles a crease or a colour edge gives all its
   /// points to one side. With this on, each point of a voxel that has a neighbour of another
