@@ -24,6 +24,7 @@
 // SCENELAB_SIM_COLOUR_SPLIT_CHROMA=<distance> (0: off) with voxel_colour_split_chroma,
 // SCENELAB_SIM_TEXTURE_SPLIT=<deviation> (0: off) with voxel_texture_split,
 // SCENELAB_SIM_MERGE_COLOUR_JUMP=<share> (0: off) with voxel_merge_colour_jump,
+// SCENELAB_SIM_FRONT_BAND=<metres> (0: off) with voxel_front_band,
 // SCENELAB_SIM_SLAB_BAND_OUTLIER=<metres> (0: off) with voxel_slab_band_outlier,
 // SCENELAB_SIM_MERGE_ANGLE, SCENELAB_SIM_REGION_ANGLE and SCENELAB_SIM_LOCAL_ANGLE=<degrees> with
 // voxel_merge_angle_deg (0: no merge pass), voxel_region_angle_deg and voxel_local_angle_deg,
