@@ -1,6 +1,7 @@
 // Test helpers shared by the segmentation tests: every valid point of the scene lies in exactly
 // one segment, invalid (non-finite) points in none, and the segmentation's own counts agree (ids
-// by decreasing size, none empty); and the points off their side of a cut.
+// by decreasing size, none empty); the points off their side of a cut; a segmentation with one
+// parameter changed, checked so.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -40,6 +41,16 @@ inline int off_the_cut(const Scene& s, const Segmentation& seg, float edge) {
   for (std::size_t p = 0; p < s.size(); ++p)
     wrong += seg.segment[p] != seg.segment[s.xyz[p].y() < edge ? 0 : s.size() - 1];
   return wrong;
+}
+
+/// segment_scene of `s` with the fused-scene parameters and `field` at `value`, checked for
+/// coverage.
+inline Segmentation segment_with(const Scene& s, double SegmentationParams::*field, double value) {
+  SegmentationParams prm = SegmentationParams::fused_scene();
+  prm.*field = value;
+  Segmentation seg = segment_scene(s, prm);
+  check_coverage(s, seg);
+  return seg;
 }
 
 }  // namespace scenelab::testing

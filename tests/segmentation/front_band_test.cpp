@@ -19,11 +19,7 @@ const double kDefault = SegmentationParams{}.voxel_front_band;
 
 /// The segmentation of `s` with the front bands at `band` metres (0: off), checked for coverage.
 Segmentation fronted(const Scene& s, double band) {
-  SegmentationParams prm = SegmentationParams::fused_scene();
-  prm.voxel_front_band = band;
-  Segmentation seg = segment_scene(s, prm);
-  testing::check_coverage(s, seg);
-  return seg;
+  return testing::segment_with(s, &SegmentationParams::voxel_front_band, band);
 }
 
 /// The share of the points with z in [z0, z1) that lie in segment `label`.

@@ -22,11 +22,7 @@ bool inside(const Scene& s, std::size_t p, float lo, float hi) {
 }
 
 Segmentation texture_split(const Scene& s, double contrast) {
-  SegmentationParams prm = SegmentationParams::fused_scene();
-  prm.voxel_texture_split = contrast;
-  Segmentation seg = segment_scene(s, prm);
-  testing::check_coverage(s, seg);
-  return seg;
+  return testing::segment_with(s, &SegmentationParams::voxel_texture_split, contrast);
 }
 
 const double kDefault = SegmentationParams{}.voxel_texture_split;
