@@ -2731,11 +2731,11 @@ std::vector<std::uint32_t> move_slab_edges(const Voxels& vx, const SegmentationP
 /// them, give a profile of (height below the edge, offset along R's plane near the edge), the top
 /// row (within half a voxel of the edge, mixed with whatever lies behind it) and the voxels more
 /// than voxel_slab_band_outlier off that plane left out. When find_step_band, looking from a voxel
-/// down to voxel_front_band, finds a step above the deepest height it tries (a best step there
-/// is most likely a deeper one, such as a sofa's seat cushion fronts, which the stepped bands
-/// join to the seat), R's voxels in those columns above the step, reached from the top row
-/// through such voxels, become a new segment, kept apart from R (the segment cap does
-/// not join them again), when they hold at least voxel_min_segment_size points and at most
+/// down to voxel_front_band, finds a step above the deepest height it would try there (a best
+/// step at that height is most likely a deeper one, such as a sofa's seat cushion fronts, which the
+/// stepped bands join to the seat), R's voxels in those columns above the step, reached from the
+/// top row through such voxels, become a new segment, kept apart from R (the segment cap does not
+/// join them again), when they hold at least voxel_min_segment_size points and at most
 /// kFrontMaxOfSide of R's. Made before the segment cap, which counts them.
 void split_front_bands(const Voxels& vx, const SegmentationParams& params,
                        const Eigen::Vector3f& origin, std::vector<std::int32_t>& label,
@@ -2753,9 +2753,7 @@ void split_front_bands(const Voxels& vx, const SegmentationParams& params,
     return Eigen::Vector3d((vx.centroid[c] - origin).cast<double>());
   };
   const VoxelsByLabel by_segment = voxels_by_label(label, nr);
-  std::vector<std::int64_t> points(nr, 0);
-  for (std::size_t c = 0; c < nv; ++c)
-    if (label[c] != kNone) points[static_cast<std::size_t>(label[c])] += vx.count[c];
+  const std::vector<std::int64_t> points = rank_points(vx, label, num_ranks);
   struct Band {
     std::int64_t points = 0;
     std::int32_t r = kNone;
@@ -2824,8 +2822,9 @@ void split_front_bands(const Voxels& vx, const SegmentationParams& params,
       if (outlier > 0.0 && std::abs(offset(*v)) > outlier) continue;
       profile.emplace_back(h, offset(*v));
     }
-    // The deepest height find_step_band tries (from -vs down in half-voxel steps): a best step
-    // there is taken for a deeper one.
+    // The deepest height find_step_band would try (from -vs down to -band in half-voxel steps):
+    // a best step there is taken for a deeper one. (When R's profile ends less than kBandBelow
+    // below it, find_step_band stops higher, and a best step at that last height is kept.)
     const double deepest = -vs - std::floor((band - vs) / (0.5 * vs) + 1e-9) * 0.5 * vs;
     const std::optional<StepBand> step = find_step_band(profile, vs, band, vs);
     if (!step || step->height < deepest + 0.25 * vs) continue;

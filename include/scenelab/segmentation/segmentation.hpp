@@ -371,12 +371,14 @@ struct SegmentationParams {
   /// along its plane against height, the edge's own row and voxels more than
   /// voxel_slab_band_outlier off the plane left out) and fit (a step 4 mm to 2 cm proud, t at
   /// least 5, with 6 cm of the face below it), from a voxel down to this depth; a best step at
-  /// the deepest height tried is taken for a deeper one (a sofa's seat cushion fronts) and
-  /// refused. The voxels above a step found, reached from the edge, become a segment of their
-  /// own, kept apart from the rest by the cap, when they hold at least voxel_min_segment_size
-  /// points and at most 35% of the segment's. 0.075 (tops' edges are at most 5 cm tall in sim/):
-  /// chosen on seeds 1-84 over 0.06 (pooled pure share 0.953141 off, 0.954306 at 0.06, 0.954759
-  /// at 0.075; docs/segmentation.md, step 5a; docs/results.md, "Session 24"). In [0, 0.5).
+  /// the deepest height it would try (this depth, in half-voxel steps) is taken for a deeper one
+  /// (a sofa's seat cushion fronts) and refused (a profile ending sooner stops the fit higher,
+  /// and a step at its last height is kept). The voxels above a step found, reached from the edge,
+  /// become a segment of their own, kept apart from the rest by the cap, when they hold at least
+  /// voxel_min_segment_size points and at most 35% of the segment's. 0.075 (tops' edges are at most
+  /// 5 cm tall in sim/): chosen on seeds 1-84 over 0.06 (pooled pure share 0.953141 off, 0.954306
+  /// at 0.06, 0.954759 at 0.075; docs/segmentation.md, step 5a; docs/results.md, "Session 24"). In
+  /// [0, 0.5).
   double voxel_front_band = 0.075;
   /// Session 9: border points, after the leftover merge and before the slab edges. Segments are
   /// made of whole voxels, so a voxel that straddles a crease or a colour edge gives all its
