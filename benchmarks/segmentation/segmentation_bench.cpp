@@ -221,6 +221,15 @@ BENCHMARK(BM_Scenelab_SimHome_NoFrontBand)
     ->UseRealTime()
     ->Iterations(3);
 
+// Session 25: the cost of the leg strips (voxel_leg_strip_drop = 0: off), on the same home.
+void BM_Scenelab_SimHome_NoLegStrip(benchmark::State& state) {
+  run_with(state, sim_home(), &SegmentationParams::voxel_leg_strip_drop, 0.0);
+}
+BENCHMARK(BM_Scenelab_SimHome_NoLegStrip)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(3);
+
 // Session 16: the cost of the crease split (voxel_split_crease_deg = 0: off), on the 1M-point room
 // and on the home of BM_Scenelab_SimHome.
 void BM_Scenelab_FusedRoom1M_NoCrease(benchmark::State& state) {

@@ -37,6 +37,7 @@ struct SegmentOptions {
   double voxel_slab_edge = SegmentationParams{}.voxel_slab_edge;
   double voxel_slab_band = SegmentationParams{}.voxel_slab_band;
   double voxel_front_band = SegmentationParams{}.voxel_front_band;
+  double voxel_leg_strip_drop = SegmentationParams{}.voxel_leg_strip_drop;
   bool no_border_points = false;
   double voxel_border_colour_weight = SegmentationParams{}.voxel_border_colour_weight;
   double voxel_border_keep = SegmentationParams{}.voxel_border_keep;
@@ -86,6 +87,7 @@ void run(const SegmentOptions& o) {
   params.voxel_slab_edge = o.voxel_slab_edge;
   params.voxel_slab_band = o.voxel_slab_band;
   params.voxel_front_band = o.voxel_front_band;
+  params.voxel_leg_strip_drop = o.voxel_leg_strip_drop;
   params.voxel_border_points = !o.no_border_points;
   params.voxel_border_colour_weight = o.voxel_border_colour_weight;
   params.voxel_border_keep = o.voxel_border_keep;
@@ -178,6 +180,11 @@ const Registration kSegment{
                       "metres: the top of a vertical face standing proud of the rest, down to "
                       "this below the face's upper edge, becomes a segment of its own (a table "
                       "top's front edge with no top seen; voxels method; 0: off)");
+      cmd->add_option("--leg-strip", o->voxel_leg_strip_drop,
+                      "metres: the end columns of a vertical face reaching lower than its "
+                      "columns' median bottom by more than this (a table's leg edges beside its "
+                      "drawers), at most 8 cm wide, become segments of their own (voxels "
+                      "method; 0: off)");
       cmd->add_flag("--no-border-points", o->no_border_points,
                     "every point takes its voxel's segment (voxels method; default: the points "
                     "of voxels at a segment border go to the segment whose local plane and "

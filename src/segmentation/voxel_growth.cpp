@@ -2720,11 +2720,53 @@ std::vector<std::uint32_t> move_slab_edges(const Voxels& vx, const SegmentationP
   return moved;
 }
 
+/// A side segment's plane and its columns one voxel wide along its horizontal direction
+/// (split_front_bands, split_leg_strips): `along` is up x the plane's normal, a voxel's column its
+/// centroid's offset along it in voxels, counted from the segment's lowest (`lo`); `count`
+/// columns. Empty when the segment's voxels give no plane or its plane is more than
+/// kSideVertical off vertical.
+struct SideColumns {
+  static constexpr double kSideVertical = 0.26;  // |n . up| at most this: within 15 degrees
+  PlaneFit fit;
+  Eigen::Vector3d along = Eigen::Vector3d::Zero();
+  std::int64_t lo = 0;
+  std::size_t count = 0;
+  double vs = 0.0;
+  std::size_t operator()(const Eigen::Vector3d& p) const {
+    return static_cast<std::size_t>(static_cast<std::int64_t>(std::floor(along.dot(p) / vs)) - lo);
+  }
+};
+std::optional<SideColumns> side_columns(const Voxels& vx, const std::uint32_t* first,
+                                        const std::uint32_t* last, const Eigen::Vector3f& origin,
+                                        const Eigen::Vector3d& up, double vs) {
+  auto pos = [&](std::uint32_t c) {
+    return Eigen::Vector3d((vx.centroid[c] - origin).cast<double>());
+  };
+  PlaneSums sums;
+  for (const std::uint32_t* v = first; v != last; ++v)
+    sums.add(pos(*v), vx.normal[*v].cast<double>());
+  if (sums.m < 3.0) return std::nullopt;
+  SideColumns sc;
+  sc.fit = sums.fit();
+  if (std::abs(sc.fit.normal.dot(up)) > SideColumns::kSideVertical) return std::nullopt;
+  sc.along = up.cross(sc.fit.normal).normalized();
+  sc.vs = vs;
+  std::int64_t lo = std::numeric_limits<std::int64_t>::max(), hi = -lo;
+  for (const std::uint32_t* v = first; v != last; ++v) {
+    const auto k = static_cast<std::int64_t>(std::floor(sc.along.dot(pos(*v)) / vs));
+    lo = std::min(lo, k);
+    hi = std::max(hi, k);
+  }
+  sc.lo = lo;
+  sc.count = static_cast<std::size_t>(hi - lo + 1);
+  return sc;
+}
+
 /// Front bands (voxel_front_band, session 24): a table's or desk's top seen from a camera little
 /// above it shows its front edge face (2.5-5 cm tall in sim/, 5 mm to 2 cm proud of the drawer
 /// fronts below) but hardly its upper face, so no top segment claims the edge (move_slab_edges:
 /// the top is missing, too shallow or too small for the band) and the growth joins it with the
-/// face below. For each side segment R (its plane within kFrontVertical of vertical, at least
+/// face below. For each side segment R (its plane within 15 degrees of vertical, at least
 /// twice voxel_min_segment_size points), R's voxels are put in columns one voxel wide along its
 /// horizontal direction; R's upper edge is the median of the columns' highest voxel centroids,
 /// and the columns whose highest voxel lies within a voxel of it, at least kMinEdgeLength of
@@ -2740,8 +2782,7 @@ std::vector<std::uint32_t> move_slab_edges(const Voxels& vx, const SegmentationP
 void split_front_bands(const Voxels& vx, const SegmentationParams& params,
                        const Eigen::Vector3f& origin, std::vector<std::int32_t>& label,
                        int& num_ranks, RankPairs& apart) {
-  constexpr double kFrontVertical = 0.26;  // |n . up| at most this: within 15 degrees of vertical
-  constexpr double kMinEdgeLength = 0.3;   // metres of columns at R's upper edge
+  constexpr double kMinEdgeLength = 0.3;  // metres of columns at R's upper edge
   constexpr double kFrontMaxOfSide = 0.35;
   const std::size_t nv = vx.size();
   const std::size_t nr = static_cast<std::size_t>(num_ranks);
@@ -2765,25 +2806,11 @@ void split_front_bands(const Voxels& vx, const SegmentationParams& params,
     if (points[r] < 2 * static_cast<std::int64_t>(params.voxel_min_segment_size)) continue;
     const std::uint32_t* first = by_segment.voxels.data() + by_segment.begin[r];
     const std::uint32_t* last = by_segment.voxels.data() + by_segment.begin[r + 1];
-    PlaneSums sums;
-    for (const std::uint32_t* v = first; v != last; ++v)
-      sums.add(pos(*v), vx.normal[*v].cast<double>());
-    if (sums.m < 3.0) continue;
-    const PlaneFit fit = sums.fit();
-    if (std::abs(fit.normal.dot(up)) > kFrontVertical) continue;
-    const Eigen::Vector3d along = up.cross(fit.normal).normalized();
-    auto column_of = [&](std::uint32_t c) {
-      return static_cast<std::int64_t>(std::floor(along.dot(pos(c)) / vs));
-    };
-    std::int64_t lo = std::numeric_limits<std::int64_t>::max(), hi = -lo;
+    const std::optional<SideColumns> sc = side_columns(vx, first, last, origin, up, vs);
+    if (!sc) continue;
+    std::vector<double> top(sc->count, -std::numeric_limits<double>::infinity());
     for (const std::uint32_t* v = first; v != last; ++v) {
-      lo = std::min(lo, column_of(*v));
-      hi = std::max(hi, column_of(*v));
-    }
-    std::vector<double> top(static_cast<std::size_t>(hi - lo + 1),
-                            -std::numeric_limits<double>::infinity());
-    for (const std::uint32_t* v = first; v != last; ++v) {
-      double& t = top[static_cast<std::size_t>(column_of(*v) - lo)];
+      double& t = top[(*sc)(pos(*v))];
       t = std::max(t, up.dot(pos(*v)));
     }
     std::vector<double> tops;
@@ -2801,9 +2828,7 @@ void split_front_bands(const Voxels& vx, const SegmentationParams& params,
       }
     if (columns * vs < kMinEdgeLength) continue;
     auto height = [&](std::uint32_t c) { return up.dot(pos(c)) - edge; };
-    auto in_columns = [&](std::uint32_t c) {
-      return column[static_cast<std::size_t>(column_of(c) - lo)] != 0;
-    };
+    auto in_columns = [&](std::uint32_t c) { return column[(*sc)(pos(c))] != 0; };
     // R's plane near its edge: its voxels in the columns down to the profile's depth.
     const double profile_depth = band + kBandBelow + vs;
     PlaneSums near;
@@ -2812,7 +2837,7 @@ void split_front_bands(const Voxels& vx, const SegmentationParams& params,
         near.add(pos(*v), vx.normal[*v].cast<double>());
     if (near.m < 3.0) continue;
     PlaneFit pr = near.fit();
-    if (pr.normal.dot(fit.normal) < 0.0) pr.normal = -pr.normal;
+    if (pr.normal.dot(sc->fit.normal) < 0.0) pr.normal = -pr.normal;
     auto offset = [&](std::uint32_t c) { return pr.normal.dot(pos(c) - pr.mean); };
     const double outlier = params.voxel_slab_band_outlier;
     std::vector<Eigen::Vector2d> profile;
@@ -2862,6 +2887,99 @@ void split_front_bands(const Voxels& vx, const SegmentationParams& params,
     const std::int32_t fresh = num_ranks++;
     apart.emplace_back(static_cast<std::uint32_t>(b.r), static_cast<std::uint32_t>(fresh));
     for (const std::uint32_t c : b.voxels) label[c] = fresh;
+  }
+}
+
+/// Leg strips (voxel_leg_strip_drop, session 25): a table's leg panels stand at the two ends of
+/// its drawers, their front edges (2-3.5 cm wide in sim/) a few millimetres behind the drawer
+/// fronts, and the growth joins them with the drawers; below the drawers the legs go on, so the
+/// front's segment R reaches lower at its two ends than in between. For each side segment R (see
+/// SideColumns; at least kLegMinOfMinimum times voxel_min_segment_size points, at least
+/// kMinLength of columns), the columns at each end, after at most kLegSparseColumns end columns
+/// of fewer than kLegSparsePoints points (the strip's thin outer edge), whose lowest voxel lies
+/// more than voxel_leg_strip_drop below the median of the columns' lowest, at most kLegMaxWidth
+/// of them and together with the sparse ones less than half of R's columns, are cut off whole,
+/// over R's height: a new segment per end when it holds at least voxel_min_segment_size points,
+/// kept apart from R by the segment cap, all of them together at most kLegMaxOfSide of R's
+/// points. Made after the front bands (which take a top's edge from R first) and before the cap.
+void split_leg_strips(const Voxels& vx, const SegmentationParams& params,
+                      const Eigen::Vector3f& origin, std::vector<std::int32_t>& label,
+                      int& num_ranks, RankPairs& apart) {
+  constexpr double kMinLength = 0.3;     // metres of columns in R
+  constexpr double kLegMaxWidth = 0.08;  // metres of columns at an end
+  constexpr std::int64_t kLegMinOfMinimum = 4;
+  constexpr std::int64_t kLegSparsePoints = 200;
+  constexpr std::size_t kLegSparseColumns = 2;
+  constexpr double kLegMaxOfSide = 1.0 / 3.0;
+  const double drop = params.voxel_leg_strip_drop;
+  if (!(drop > 0.0)) return;
+  const std::size_t nr = static_cast<std::size_t>(num_ranks);
+  const double vs = params.voxel_size;
+  const Eigen::Vector3d up = params.up.stableNormalized();
+  auto pos = [&](std::uint32_t c) {
+    return Eigen::Vector3d((vx.centroid[c] - origin).cast<double>());
+  };
+  const VoxelsByLabel by_segment = voxels_by_label(label, nr);
+  const std::vector<std::int64_t> points = rank_points(vx, label, num_ranks);
+  const auto max_columns = static_cast<std::size_t>(std::floor(kLegMaxWidth / vs + 1e-9));
+  std::vector<std::pair<std::int32_t, std::vector<std::uint32_t>>> strips;  // (R, a strip)
+  for (std::size_t r = 0; r < nr; ++r) {
+    if (points[r] < kLegMinOfMinimum * params.voxel_min_segment_size) continue;
+    const std::uint32_t* first = by_segment.voxels.data() + by_segment.begin[r];
+    const std::uint32_t* last = by_segment.voxels.data() + by_segment.begin[r + 1];
+    const std::optional<SideColumns> sc = side_columns(vx, first, last, origin, up, vs);
+    if (!sc) continue;
+    const std::size_t nc = sc->count;
+    std::vector<double> bottom(nc, std::numeric_limits<double>::infinity());
+    std::vector<std::int64_t> column_points(nc, 0);
+    for (const std::uint32_t* v = first; v != last; ++v) {
+      const std::size_t k = (*sc)(pos(*v));
+      bottom[k] = std::min(bottom[k], up.dot(pos(*v)));
+      column_points[k] += vx.count[*v];
+    }
+    std::vector<double> bottoms;
+    for (const double b : bottom)
+      if (std::isfinite(b)) bottoms.push_back(b);
+    if (static_cast<double>(bottoms.size()) * vs < kMinLength) continue;
+    std::nth_element(bottoms.begin(),
+                     bottoms.begin() + static_cast<std::ptrdiff_t>(bottoms.size() / 2),
+                     bottoms.end());
+    const double median = bottoms[bottoms.size() / 2];
+    // The columns cut at each end (0: the low end along sc->along, 1: the high end).
+    std::array<std::size_t, 2> cut{0, 0};
+    std::int64_t taken = 0;
+    for (std::size_t end = 0; end < 2; ++end) {
+      auto at = [&](std::size_t i) { return end == 0 ? i : nc - 1 - i; };
+      std::size_t skip = 0, run = 0;
+      while (skip < kLegSparseColumns && skip < nc && column_points[at(skip)] < kLegSparsePoints)
+        ++skip;
+      while (skip + run < nc && bottom[at(skip + run)] < median - drop) ++run;
+      if (run == 0 || run > max_columns || 2 * (skip + run) >= nc) continue;
+      cut[end] = skip + run;
+      for (std::size_t i = 0; i < skip + run; ++i) taken += column_points[at(i)];
+    }
+    if (taken < params.voxel_min_segment_size ||
+        static_cast<double>(taken) > kLegMaxOfSide * static_cast<double>(points[r]))
+      continue;
+    for (std::size_t end = 0; end < 2; ++end) {
+      if (cut[end] == 0) continue;
+      std::vector<std::uint32_t> voxels;
+      std::int64_t n = 0;
+      for (const std::uint32_t* v = first; v != last; ++v) {
+        const std::size_t k = (*sc)(pos(*v));
+        if (end == 0 ? k < cut[0] : k >= nc - cut[1]) {
+          voxels.push_back(*v);
+          n += vx.count[*v];
+        }
+      }
+      if (n >= params.voxel_min_segment_size)
+        strips.emplace_back(static_cast<std::int32_t>(r), std::move(voxels));
+    }
+  }
+  for (const auto& [r, voxels] : strips) {
+    const std::int32_t fresh = num_ranks++;
+    apart.emplace_back(static_cast<std::uint32_t>(r), static_cast<std::uint32_t>(fresh));
+    for (const std::uint32_t c : voxels) label[c] = fresh;
   }
 }
 
@@ -3029,6 +3147,7 @@ VoxelGrowth grow_voxels(const Scene& scene, const std::vector<std::uint32_t>& va
     split_colours(vx, p, label, ranks, apart);
     cut_textured_patches(vx, p, label, ranks, apart);
     if (p.voxel_front_band > 0.0) split_front_bands(vx, p, origin, label, ranks, apart);
+    if (p.voxel_leg_strip_drop > 0.0) split_leg_strips(vx, p, origin, label, ranks, apart);
     apply(label, apart, cap_segments(vx, label, ranks, p, tau, apart));
     if (p.voxel_min_segment_size < params.voxel_min_segment_size && p.voxel_max_segments > 0) {
       // Still over the cap: the smallest segments below params' minimum size are absorbed (as

@@ -329,6 +329,19 @@ TEST(CliSegment, FrontBand) {
       "voxel_front_band", bad);
 }
 
+TEST(CliSegment, LegStrip) {
+  // The unit tests' drawer front between two leg edges (testing::legged_front): the leg strips
+  // change its labels.
+  test::TempDir dir;
+  const std::string in =
+      expect_option_reaches_library(dir, testing::legged_front(0.1f), "--leg-strip",
+                                    &SegmentationParams::voxel_leg_strip_drop, {"0", "0.04"});
+  const fs::path bad = dir.path() / "bad";
+  expect_one_line_error(
+      run_cli("segment " + in + " --out '" + bad.string() + "' --method voxels --leg-strip 1"),
+      "voxel_leg_strip_drop", bad);
+}
+
 TEST(CliSegment, ColourSplit) {
   // Two greys 31 apart meeting at a sharp edge (testing::two_tone_floor): the colour split cuts
   // the segment the merge pass joins without its colour jump test.

@@ -25,6 +25,7 @@
 // SCENELAB_SIM_TEXTURE_SPLIT=<deviation> (0: off) with voxel_texture_split,
 // SCENELAB_SIM_MERGE_COLOUR_JUMP=<share> (0: off) with voxel_merge_colour_jump,
 // SCENELAB_SIM_FRONT_BAND=<metres> (0: off) with voxel_front_band,
+// SCENELAB_SIM_LEG_STRIP=<metres> (0: off) with voxel_leg_strip_drop,
 // SCENELAB_SIM_SLAB_BAND_OUTLIER=<metres> (0: off) with voxel_slab_band_outlier,
 // SCENELAB_SIM_MERGE_ANGLE, SCENELAB_SIM_REGION_ANGLE and SCENELAB_SIM_LOCAL_ANGLE=<degrees> with
 // voxel_merge_angle_deg (0: no merge pass), voxel_region_angle_deg and voxel_local_angle_deg,
@@ -125,6 +126,7 @@ TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
   override_from_env("SCENELAB_SIM_MERGE_CHROMA", params.voxel_merge_chroma_distance);
   override_from_env("SCENELAB_SIM_MERGE_COLOUR_JUMP", params.voxel_merge_colour_jump);  // 0: off
   override_from_env("SCENELAB_SIM_FRONT_BAND", params.voxel_front_band);                // 0: off
+  override_from_env("SCENELAB_SIM_LEG_STRIP", params.voxel_leg_strip_drop);             // 0: off
   override_from_env("SCENELAB_SIM_COLOUR_DISTANCE", params.voxel_colour_distance);
   override_from_env("SCENELAB_SIM_REGION_COLOUR", params.voxel_region_colour_distance);
   override_from_env("SCENELAB_SIM_MERGE_ANGLE", params.voxel_merge_angle_deg);  // 0: off

@@ -380,6 +380,19 @@ struct SegmentationParams {
   /// at 0.06, 0.954759 at 0.075; docs/segmentation.md, step 5a; docs/results.md, "Session 24"). In
   /// [0, 0.5).
   double voxel_front_band = 0.075;
+  /// Session 25, metres (0 turns it off): leg strips. A table's leg panels stand at the two ends
+  /// of its drawers with their front edges (2-3.5 cm wide in sim/) a few millimetres behind the
+  /// drawer fronts, so the growth joins them; below the drawers the legs go on. After the front
+  /// bands and before the segment cap, every side segment (its plane within 15 degrees of
+  /// vertical, at least 4 times voxel_min_segment_size points, 30 cm long) whose columns (one
+  /// voxel wide along its horizontal direction) at an end reach lower than the median of its
+  /// columns' lowest by more than this, over at most 8 cm and less than half the columns (up to
+  /// two sparse end columns of under 200 points go with them), has those end columns cut off
+  /// whole, one segment per end of at least voxel_min_segment_size points, kept apart from the
+  /// rest by the cap, at most a third of the segment's points in all. 0.04: chosen on seeds 1-84
+  /// (pooled pure share 0.954759 off, 0.955484 at 0.03, 0.955521 at 0.04; docs/segmentation.md,
+  /// step 5a; docs/results.md, "Session 25"). In [0, 1).
+  double voxel_leg_strip_drop = 0.04;
   /// Session 9: border points, after the leftover merge and before the slab edges. Segments are
   /// made of whole voxels, so a voxel that straddles a crease or a colour edge gives all its
   /// points to one side. With this on, each point of a voxel that has a neighbour of another
