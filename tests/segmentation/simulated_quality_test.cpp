@@ -184,14 +184,16 @@ TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
       pooled_points += static_cast<double>(q.points);
       ++scenes;
       if (custom) continue;
-      // Regression floors, per scene 0.01 below the measured pure-point share (session 20, with
-      // the segment cap's last resort: office 0.9823, 0.9812, 0.9771; home 0.9458, 0.9611, 0.9392;
-      // target 0.95; session 9 office 0.976, 0.967, 0.977, home 0.9415, 0.958, 0.921) and UE
+      // Regression floors, per scene 0.01 below the measured pure-point share (session 25, with
+      // the leg strips: office 0.9770, 0.9828, 0.9679; home 0.9356, 0.9607, 0.9446, home 1 0.0018
+      // below session 24's as the cap joins a shelf's pieces otherwise; session 20 office 0.9823,
+      // 0.9812, 0.9771, home 0.9458, 0.9611, 0.9392; target 0.95; session 9 office 0.976, 0.967,
+      // 0.977, home 0.9415, 0.958, 0.921) and UE
       // (<= 0.047). Segment counts: the target, 30 to 120 (measured 69-118 in session 20;
       // before the last resort home 1 had 136 and office 3 121). With the tilt band
       // (SCENELAB_SIM_SPLIT_TILT=8, off by default) more segments: docs/results.md.
       const bool office = std::string(kind) == "office";
-      const double measured[2][3] = {{0.982, 0.981, 0.977}, {0.946, 0.961, 0.939}};
+      const double measured[2][3] = {{0.977, 0.983, 0.968}, {0.936, 0.961, 0.945}};
       EXPECT_GE(q.pure_point_fraction, measured[office ? 0 : 1][seed - 1] - 0.01)
           << kind << " seed " << seed;
       EXPECT_LT(q.under_segmentation_error, 0.055) << kind << " seed " << seed;
