@@ -221,9 +221,13 @@ BENCHMARK(BM_Scenelab_SimHome_NoFrontBand)
     ->UseRealTime()
     ->Iterations(3);
 
-// Session 25: the cost of the leg strips (voxel_leg_strip_drop = 0: off), on the same home.
+// Session 25: the cost of the leg strips (voxel_leg_strip_drop and voxel_leg_strip_recess = 0:
+// off), on the same home.
 void BM_Scenelab_SimHome_NoLegStrip(benchmark::State& state) {
-  run_with(state, sim_home(), &SegmentationParams::voxel_leg_strip_drop, 0.0);
+  SegmentationParams p;
+  p.voxel_leg_strip_drop = 0.0;
+  p.voxel_leg_strip_recess = 0.0;
+  run_scenelab(state, sim_home(), p);
 }
 BENCHMARK(BM_Scenelab_SimHome_NoLegStrip)
     ->Unit(benchmark::kMillisecond)

@@ -38,6 +38,7 @@ struct SegmentOptions {
   double voxel_slab_band = SegmentationParams{}.voxel_slab_band;
   double voxel_front_band = SegmentationParams{}.voxel_front_band;
   double voxel_leg_strip_drop = SegmentationParams{}.voxel_leg_strip_drop;
+  double voxel_leg_strip_recess = SegmentationParams{}.voxel_leg_strip_recess;
   bool no_border_points = false;
   double voxel_border_colour_weight = SegmentationParams{}.voxel_border_colour_weight;
   double voxel_border_keep = SegmentationParams{}.voxel_border_keep;
@@ -88,6 +89,7 @@ void run(const SegmentOptions& o) {
   params.voxel_slab_band = o.voxel_slab_band;
   params.voxel_front_band = o.voxel_front_band;
   params.voxel_leg_strip_drop = o.voxel_leg_strip_drop;
+  params.voxel_leg_strip_recess = o.voxel_leg_strip_recess;
   params.voxel_border_points = !o.no_border_points;
   params.voxel_border_colour_weight = o.voxel_border_colour_weight;
   params.voxel_border_keep = o.voxel_border_keep;
@@ -185,6 +187,10 @@ const Registration kSegment{
                       "columns' median bottom by more than this (a table's leg edges beside its "
                       "drawers), at most 8 cm wide, become segments of their own (voxels "
                       "method; 0: off)");
+      cmd->add_option("--leg-recess", o->voxel_leg_strip_recess,
+                      "metres: where --leg-strip cuts nothing, the end columns of a vertical "
+                      "face standing 4 mm to 2 cm back from the rest, within this of its end, "
+                      "become segments of their own (voxels method; 0: off)");
       cmd->add_flag("--no-border-points", o->no_border_points,
                     "every point takes its voxel's segment (voxels method; default: the points "
                     "of voxels at a segment border go to the segment whose local plane and "

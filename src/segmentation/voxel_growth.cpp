@@ -2890,18 +2890,64 @@ void split_front_bands(const Voxels& vx, const SegmentationParams& params,
   }
 }
 
-/// Leg strips (voxel_leg_strip_drop, session 25): a table's leg panels stand at the two ends of
-/// its drawers, their front edges (2-3.5 cm wide in sim/) a few millimetres behind the drawer
-/// fronts, and the growth joins them with the drawers; below the drawers the legs go on, so the
-/// front's segment R reaches lower at its two ends than in between. For each side segment R (see
-/// SideColumns; at least kLegMinOfMinimum times voxel_min_segment_size points, at least
-/// kMinLength of columns), the columns at each end, after at most kLegSparseColumns end columns
-/// of fewer than kLegSparsePoints points (the strip's thin outer edge), whose lowest voxel lies
-/// more than voxel_leg_strip_drop below the median of the columns' lowest, at most kLegMaxWidth
-/// of them and together with the sparse ones less than half of R's columns, are cut off whole,
-/// over R's height: a new segment per end when it holds at least voxel_min_segment_size points,
-/// kept apart from R by the segment cap, all of them together at most kLegMaxOfSide of R's
-/// points. Made after the front bands (which take a top's edge from R first) and before the cap.
+/// The columns at one end of a side segment (`end` 0: its low end along sc.along, 1: its high
+/// end) that stand back from the rest of its face (split_leg_strips, voxel_leg_strip_recess): the
+/// profile of (minus the distance from the end, offset behind the segment's plane fitted within
+/// `band` + kBandBelow + a voxel of the end) over those voxels, the outermost half voxel and the
+/// voxels more than voxel_slab_band_outlier off that plane left out, fitted by find_step_band
+/// from a voxel to `band` from the end: a step 4 mm to 2 cm behind, t at least 5, with 6 cm of the
+/// face beyond it. A best step at the farthest distance the fit would try is refused, as in
+/// split_front_bands. Returns how many end columns lie within the step (0: none).
+std::size_t recessed_end_columns(const Voxels& vx, const std::uint32_t* first,
+                                 const std::uint32_t* last, const SideColumns& sc,
+                                 const Eigen::Vector3f& origin, std::size_t end,
+                                 const SegmentationParams& params) {
+  const double band = params.voxel_leg_strip_recess;
+  const double vs = params.voxel_size;
+  const double depth = band + kBandBelow + vs;
+  if (static_cast<double>(sc.count) * vs <= 2.0 * depth) return 0;
+  auto pos = [&](std::uint32_t c) {
+    return Eigen::Vector3d((vx.centroid[c] - origin).cast<double>());
+  };
+  auto distance = [&](std::uint32_t c) {
+    const double a = sc.along.dot(pos(c));
+    return end == 0 ? a - static_cast<double>(sc.lo) * vs
+                    : static_cast<double>(sc.lo + static_cast<std::int64_t>(sc.count)) * vs - a;
+  };
+  PlaneSums near;
+  for (const std::uint32_t* v = first; v != last; ++v)
+    if (distance(*v) < depth) near.add(pos(*v), vx.normal[*v].cast<double>());
+  if (near.m < 3.0) return 0;
+  PlaneFit pr = near.fit();
+  if (pr.normal.dot(sc.fit.normal) < 0.0) pr.normal = -pr.normal;
+  const double outlier = params.voxel_slab_band_outlier;
+  std::vector<Eigen::Vector2d> profile;
+  for (const std::uint32_t* v = first; v != last; ++v) {
+    const double d = distance(*v);
+    if (d >= depth || d < 0.5 * vs) continue;
+    const double offset = pr.normal.dot(pos(*v) - pr.mean);
+    if (outlier > 0.0 && std::abs(offset) > outlier) continue;
+    profile.emplace_back(-d, -offset);  // standing back: "proud" for find_step_band
+  }
+  const double deepest = -vs - std::floor((band - vs) / (0.5 * vs) + 1e-9) * 0.5 * vs;
+  const std::optional<StepBand> step = find_step_band(profile, vs, band, vs);
+  if (!step || step->height < deepest + 0.25 * vs) return 0;
+  return static_cast<std::size_t>(std::ceil(-step->height / vs - 0.5));
+}
+
+/// Leg strips (voxel_leg_strip_drop, voxel_leg_strip_recess; session 25): a table's leg panels
+/// stand at the two ends of its drawers, their front edges (2-3.5 cm wide in sim/) 5 mm behind
+/// the drawer fronts with the table's body 2 cm behind between them, and the growth joins them
+/// with the drawers. For each side segment R (see SideColumns; at least kLegMinOfMinimum times
+/// voxel_min_segment_size points, at least kMinLength of columns), the columns at each end are
+/// cut off whole, over R's height, when (a) after at most kLegSparseColumns end columns of fewer
+/// than kLegSparsePoints points (the strip's thin outer edge), the run of columns whose lowest
+/// voxel lies more than voxel_leg_strip_drop below the median of the columns' lowest (the legs
+/// go on below the drawers) is at most kLegMaxWidth and together with the sparse ones less than
+/// half of R's columns, or else (b) recessed_end_columns finds them standing back, as many as (a)
+/// allows. A new segment per end when it holds at least voxel_min_segment_size points, kept apart
+/// from R by the segment cap, all of them together at most kLegMaxOfSide of R's points. Made
+/// after the front bands (which take a top's edge from R first) and before the cap.
 void split_leg_strips(const Voxels& vx, const SegmentationParams& params,
                       const Eigen::Vector3f& origin, std::vector<std::int32_t>& label,
                       int& num_ranks, RankPairs& apart) {
@@ -2912,7 +2958,8 @@ void split_leg_strips(const Voxels& vx, const SegmentationParams& params,
   constexpr std::size_t kLegSparseColumns = 2;
   constexpr double kLegMaxOfSide = 1.0 / 3.0;
   const double drop = params.voxel_leg_strip_drop;
-  if (!(drop > 0.0)) return;
+  const bool recess = params.voxel_leg_strip_recess > params.voxel_size;
+  if (!(drop > 0.0) && !recess) return;
   const std::size_t nr = static_cast<std::size_t>(num_ranks);
   const double vs = params.voxel_size;
   const Eigen::Vector3d up = params.up.stableNormalized();
@@ -2953,7 +3000,12 @@ void split_leg_strips(const Voxels& vx, const SegmentationParams& params,
       std::size_t skip = 0, run = 0;
       while (skip < kLegSparseColumns && skip < nc && column_points[at(skip)] < kLegSparsePoints)
         ++skip;
-      while (skip + run < nc && bottom[at(skip + run)] < median - drop) ++run;
+      if (drop > 0.0)
+        while (skip + run < nc && bottom[at(skip + run)] < median - drop) ++run;
+      if ((run == 0 || run > max_columns || 2 * (skip + run) >= nc) && recess) {
+        skip = 0;
+        run = recessed_end_columns(vx, first, last, *sc, origin, end, params);
+      }
       if (run == 0 || run > max_columns || 2 * (skip + run) >= nc) continue;
       cut[end] = skip + run;
       for (std::size_t i = 0; i < skip + run; ++i) taken += column_points[at(i)];
@@ -3147,7 +3199,8 @@ VoxelGrowth grow_voxels(const Scene& scene, const std::vector<std::uint32_t>& va
     split_colours(vx, p, label, ranks, apart);
     cut_textured_patches(vx, p, label, ranks, apart);
     if (p.voxel_front_band > 0.0) split_front_bands(vx, p, origin, label, ranks, apart);
-    if (p.voxel_leg_strip_drop > 0.0) split_leg_strips(vx, p, origin, label, ranks, apart);
+    if (p.voxel_leg_strip_drop > 0.0 || p.voxel_leg_strip_recess > 0.0)
+      split_leg_strips(vx, p, origin, label, ranks, apart);
     apply(label, apart, cap_segments(vx, label, ranks, p, tau, apart));
     if (p.voxel_min_segment_size < params.voxel_min_segment_size && p.voxel_max_segments > 0) {
       // Still over the cap: the smallest segments below params' minimum size are absorbed (as

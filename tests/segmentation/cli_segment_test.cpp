@@ -342,6 +342,19 @@ TEST(CliSegment, LegStrip) {
       "voxel_leg_strip_drop", bad);
 }
 
+TEST(CliSegment, LegRecess) {
+  // The drawer front between two leg edges that end with it and stand 5 mm back: the recess rule
+  // changes its labels.
+  test::TempDir dir;
+  const std::string in =
+      expect_option_reaches_library(dir, testing::legged_front(0.3f), "--leg-recess",
+                                    &SegmentationParams::voxel_leg_strip_recess, {"0", "0.075"});
+  const fs::path bad = dir.path() / "bad";
+  expect_one_line_error(
+      run_cli("segment " + in + " --out '" + bad.string() + "' --method voxels --leg-recess 0.5"),
+      "voxel_leg_strip_recess", bad);
+}
+
 TEST(CliSegment, ColourSplit) {
   // Two greys 31 apart meeting at a sharp edge (testing::two_tone_floor): the colour split cuts
   // the segment the merge pass joins without its colour jump test.

@@ -1,6 +1,7 @@
-// Tests of the leg strips (SegmentationParams::voxel_leg_strip_drop, session 25): the front edges
-// of a table's leg panels, joined by the growth with the drawer front between them and reaching
-// lower than it, are cut off at the front's two ends.
+// Tests of the leg strips (SegmentationParams::voxel_leg_strip_drop and voxel_leg_strip_recess,
+// session 25): the front edges of a table's leg panels, joined by the growth with the drawer front
+// between them, are cut off at the front's two ends, when they reach lower than it or else when
+// they stand back from it.
 #include <gtest/gtest.h>
 
 #include <cstdint>
@@ -14,10 +15,14 @@
 namespace scenelab {
 namespace {
 
-const double kDefault = SegmentationParams{}.voxel_leg_strip_drop;
+const double kDrop = SegmentationParams{}.voxel_leg_strip_drop;
+const double kRecess = SegmentationParams{}.voxel_leg_strip_recess;
 
-Segmentation legs(const Scene& s, double drop) {
-  return testing::segment_with(s, &SegmentationParams::voxel_leg_strip_drop, drop);
+Segmentation legs(const Scene& s, double drop, double recess) {
+  SegmentationParams prm = SegmentationParams::fused_scene();
+  prm.voxel_leg_strip_drop = drop;
+  prm.voxel_leg_strip_recess = recess;
+  return segment_scene(s, prm);
 }
 
 /// The points of the legs' edges (x outside [0.03, 1.17]) that share a segment with the front's
@@ -42,19 +47,35 @@ Mixed mixed(const Scene& s, const Segmentation& seg) {
 }
 
 TEST(VoxelLegStrip, LegEdgesBelowAFrontAreCutOffAtItsEnds) {
-  EXPECT_EQ(kDefault, 0.04);  // on by default (session 25)
-  // The legs go on 20 cm below the front.
+  EXPECT_EQ(kDrop, 0.04);  // on by default (session 25)
+  // The legs go on 20 cm below the front; the recess rule off, so the drop rule alone acts.
   const Scene s = testing::legged_front(0.1f);
-  const Mixed off = mixed(s, legs(s, 0.0));
+  const Mixed off = mixed(s, legs(s, 0.0, 0.0));
   EXPECT_GT(off.legs_in_front, 1000) << "off: the growth joins the legs' edges with the front";
-  const Mixed on = mixed(s, legs(s, kDefault));
+  const Mixed on = mixed(s, legs(s, kDrop, 0.0));
   EXPECT_LT(on.legs_in_front, off.legs_in_front / 10);
   EXPECT_EQ(on.front_elsewhere, 0);
 }
 
-TEST(VoxelLegStrip, NotWhenTheLegsEndWithTheFront) {
+TEST(VoxelLegStrip, TheDropRuleNotWhenTheLegsEndWithTheFront) {
   const Scene s = testing::legged_front(0.3f);
-  EXPECT_EQ(legs(s, kDefault).segment, legs(s, 0.0).segment);
+  EXPECT_EQ(legs(s, kDrop, 0.0).segment, legs(s, 0.0, 0.0).segment);
+}
+
+TEST(VoxelLegStrip, LegEdgesStandingBackAreCutOffWhenTheyEndWithTheFront) {
+  EXPECT_EQ(kRecess, 0.075);                    // on by default (session 25)
+  const Scene s = testing::legged_front(0.3f);  // 960 points on the legs' edges
+  const Mixed off = mixed(s, legs(s, kDrop, 0.0));
+  EXPECT_GT(off.legs_in_front, 900) << "off: the growth joins the legs' edges with the front";
+  const Mixed on = mixed(s, legs(s, kDrop, kRecess));
+  EXPECT_LT(on.legs_in_front, off.legs_in_front / 10);
+  EXPECT_EQ(on.front_elsewhere, 0);
+}
+
+TEST(VoxelLegStrip, NothingAtTheEndsOfAFlushFace) {
+  // The legs' edges and the body flush with the front: one plain face, no end cut.
+  const Scene s = testing::legged_front(0.3f, 0.0f);
+  EXPECT_EQ(legs(s, kDrop, kRecess).segment, legs(s, 0.0, 0.0).segment);
 }
 
 TEST(VoxelLegStrip, BadParameter) {
@@ -62,6 +83,11 @@ TEST(VoxelLegStrip, BadParameter) {
   for (double v : {-0.01, 1.0, std::numeric_limits<double>::quiet_NaN()}) {
     SegmentationParams prm = SegmentationParams::fused_scene();
     prm.voxel_leg_strip_drop = v;
+    EXPECT_THROW(segment_scene(s, prm), InvalidArgument) << v;
+  }
+  for (double v : {-0.01, 0.5, std::numeric_limits<double>::quiet_NaN()}) {
+    SegmentationParams prm = SegmentationParams::fused_scene();
+    prm.voxel_leg_strip_recess = v;
     EXPECT_THROW(segment_scene(s, prm), InvalidArgument) << v;
   }
 }

@@ -278,11 +278,12 @@ inline Scene table_front(float proud, float band) {
 }
 
 /// A drawer front between two leg panels' front edges, with no top in the cloud
-/// (SegmentationParams::voxel_leg_strip_drop, session 25), as sim/'s tables: the front x in
-/// [0.04, 1.16], z in [0.3, 0.7] at y = 0; the legs' edges x in [0, 0.03] and [1.17, 1.2], z in
-/// [leg_bottom, 0.7], 5 mm behind (y = 0.005); between them the table's body, 2 cm behind, over
-/// the front's height. Points every 5 mm, +-1 mm of noise, seen from (0.6, -1.6, 0.9).
-inline Scene legged_front(float leg_bottom) {
+/// (SegmentationParams::voxel_leg_strip_drop and voxel_leg_strip_recess, session 25), as sim/'s
+/// tables: the front x in [0.04, 1.16], z in [0.3, 0.7] at y = 0; the legs' edges x in [0, 0.03]
+/// and [1.17, 1.2], z in [leg_bottom, 0.7], `back` behind (y = back); between them the table's
+/// body, 2 cm behind, over the front's height (with `back` 0: flush with the front, one plain
+/// face). Points every 5 mm, +-1 mm of noise, seen from (0.6, -1.6, 0.9).
+inline Scene legged_front(float leg_bottom, float back = 0.005f) {
   Scene s;
   s.sensor_origin = Eigen::Vector3d(0.6, -1.6, 0.9);
   std::uint64_t k = 0;
@@ -290,7 +291,7 @@ inline Scene legged_front(float leg_bottom) {
     const float x = 0.0025f + 0.005f * static_cast<float>(i);
     const bool leg = x < 0.03f || x > 1.17f;
     const bool body = !leg && (x < 0.04f || x > 1.16f);
-    const float y = leg ? 0.005f : body ? 0.02f : 0.0f;
+    const float y = leg ? back : body && back > 0.0f ? 0.02f : 0.0f;
     const float z0 = leg ? leg_bottom : 0.3f;
     for (float z = 0.6975f; z > z0; z -= 0.005f, ++k)
       s.xyz.emplace_back(x, y + index_noise(k, 0.001f), z);

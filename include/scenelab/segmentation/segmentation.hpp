@@ -393,6 +393,16 @@ struct SegmentationParams {
   /// (pooled pure share 0.954759 off, 0.955484 at 0.03, 0.955521 at 0.04; docs/segmentation.md,
   /// step 5a; docs/results.md, "Session 25"). In [0, 1).
   double voxel_leg_strip_drop = 0.04;
+  /// Session 25, metres (0 turns it off; at most a voxel: off): leg strips that stand back. At an
+  /// end of a side segment where voxel_leg_strip_drop cuts nothing (the legs end with the
+  /// drawers, or above them), the offsets of its voxels behind the segment's plane near that end
+  /// against their distance from it get the front bands' step fit (a step 4 mm to 2 cm, t at
+  /// least 5, 6 cm of the face beyond it), from a voxel out to this distance; the end columns
+  /// within a step found (a best step at the farthest distance tried is refused) are cut off as
+  /// above, within the same 8 cm, half the columns and third of the points. 0.075: as the front
+  /// bands (pooled pure share on seeds 1-84 0.955521 without, 0.957925 with; docs/segmentation.md,
+  /// step 5a; docs/results.md, "Session 25"). In [0, 0.5).
+  double voxel_leg_strip_recess = 0.075;
   /// Session 9: border points, after the leftover merge and before the slab edges. Segments are
   /// made of whole voxels, so a voxel that straddles a crease or a colour edge gives all its
   /// points to one side. With this on, each point of a voxel that has a neighbour of another

@@ -138,6 +138,8 @@ inline void validate(const SegmentationParams& params) {
     fail("voxel_front_band", "must be in [0, 0.5) metres (0: off)");
   if (!(params.voxel_leg_strip_drop >= 0.0 && params.voxel_leg_strip_drop < 1.0))
     fail("voxel_leg_strip_drop", "must be in [0, 1) metres (0: off)");
+  if (!(params.voxel_leg_strip_recess >= 0.0 && params.voxel_leg_strip_recess < 0.5))
+    fail("voxel_leg_strip_recess", "must be in [0, 0.5) metres (0: off)");
   if (!(params.voxel_border_colour_weight >= 0.0 && params.voxel_border_colour_weight <= 100.0))
     fail("voxel_border_colour_weight", "must be in [0, 100] (0: planes only)");
   if (!(params.voxel_border_keep >= 0.0 && params.voxel_border_keep <= 100.0))
