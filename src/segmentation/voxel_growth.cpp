@@ -2720,6 +2720,12 @@ std::vector<std::uint32_t> move_slab_edges(const Voxels& vx, const SegmentationP
   return moved;
 }
 
+/// The deepest height find_step_band(profile, vs, band, vs) would try: from -vs down to -band in
+/// half-voxel steps (split_front_bands, recessed_end_columns refuse a best step there).
+double deepest_step_height(double band, double vs) {
+  return -vs - std::floor((band - vs) / (0.5 * vs) + 1e-9) * 0.5 * vs;
+}
+
 /// A side segment's plane and its columns one voxel wide along its horizontal direction
 /// (split_front_bands, split_leg_strips): `along` is up x the plane's normal, a voxel's column its
 /// centroid's offset along it in voxels, counted from the segment's lowest (`lo`); `count`
@@ -2847,12 +2853,11 @@ void split_front_bands(const Voxels& vx, const SegmentationParams& params,
       if (outlier > 0.0 && std::abs(offset(*v)) > outlier) continue;
       profile.emplace_back(h, offset(*v));
     }
-    // The deepest height find_step_band would try (from -vs down to -band in half-voxel steps):
-    // a best step there is taken for a deeper one. (When R's profile ends less than kBandBelow
-    // below it, find_step_band stops higher, and a best step at that last height is kept.)
-    const double deepest = -vs - std::floor((band - vs) / (0.5 * vs) + 1e-9) * 0.5 * vs;
+    // A best step at the deepest height tried is taken for a deeper one. (When R's profile ends
+    // less than kBandBelow below it, find_step_band stops higher, and a best step at that last
+    // height is kept.)
     const std::optional<StepBand> step = find_step_band(profile, vs, band, vs);
-    if (!step || step->height < deepest + 0.25 * vs) continue;
+    if (!step || step->height < deepest_step_height(band, vs) + 0.25 * vs) continue;
     auto in_band = [&](std::uint32_t c) {
       return label[c] == static_cast<std::int32_t>(r) && in_columns(c) && height(c) > step->height;
     };
@@ -2929,9 +2934,8 @@ std::size_t recessed_end_columns(const Voxels& vx, const std::uint32_t* first,
     if (outlier > 0.0 && std::abs(offset) > outlier) continue;
     profile.emplace_back(-d, -offset);  // standing back: "proud" for find_step_band
   }
-  const double deepest = -vs - std::floor((band - vs) / (0.5 * vs) + 1e-9) * 0.5 * vs;
   const std::optional<StepBand> step = find_step_band(profile, vs, band, vs);
-  if (!step || step->height < deepest + 0.25 * vs) return 0;
+  if (!step || step->height < deepest_step_height(band, vs) + 0.25 * vs) return 0;
   return static_cast<std::size_t>(std::ceil(-step->height / vs - 0.5));
 }
 
