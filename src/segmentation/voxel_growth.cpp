@@ -3004,8 +3004,13 @@ void split_leg_strips(const Voxels& vx, const SegmentationParams& params,
       std::size_t skip = 0, run = 0;
       while (skip < kLegSparseColumns && skip < nc && column_points[at(skip)] < kLegSparsePoints)
         ++skip;
-      if (drop > 0.0)
-        while (skip + run < nc && bottom[at(skip + run)] < median - drop) ++run;
+      if (drop > 0.0) {
+        // Columns without voxels (the binning along a tilted direction leaves some) go on a run.
+        while (skip + run < nc &&
+               (bottom[at(skip + run)] < median - drop || column_points[at(skip + run)] == 0))
+          ++run;
+        while (run > 0 && column_points[at(skip + run - 1)] == 0) --run;
+      }
       if ((run == 0 || run > max_columns || 2 * (skip + run) >= nc) && recess) {
         skip = 0;
         run = recessed_end_columns(vx, first, last, *sc, origin, end, params);

@@ -72,6 +72,14 @@ TEST(VoxelLegStrip, LegEdgesStandingBackAreCutOffWhenTheyEndWithTheFront) {
   EXPECT_EQ(on.front_elsewhere, 0);
 }
 
+TEST(VoxelLegStrip, NotWhenTheEndsAreWiderThan8Centimetres) {
+  // 12 cm wide "legs" going on 20 cm below the front and standing 5 mm back: a face of another
+  // shape, not a leg's edge. The drop rule's run is too wide and the recess rule's step lies
+  // beyond its 7.5 cm (or the columns within it, beyond 8 cm).
+  const Scene s = testing::legged_front(0.1f, 0.005f, 0.12f);
+  EXPECT_EQ(legs(s, kDrop, kRecess).segment, legs(s, 0.0, 0.0).segment);
+}
+
 TEST(VoxelLegStrip, NothingAtTheEndsOfAFlushFace) {
   // The legs' edges and the body flush with the front: one plain face, no end cut.
   const Scene s = testing::legged_front(0.3f, 0.0f);

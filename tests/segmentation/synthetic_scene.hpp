@@ -282,15 +282,17 @@ inline Scene table_front(float proud, float band) {
 /// tables: the front x in [0.04, 1.16], z in [0.3, 0.7] at y = 0; the legs' edges x in [0, 0.03]
 /// and [1.17, 1.2], z in [leg_bottom, 0.7], `back` behind (y = back); between them the table's
 /// body, 2 cm behind, over the front's height (with `back` 0: flush with the front, one plain
-/// face). Points every 5 mm, +-1 mm of noise, seen from (0.6, -1.6, 0.9).
-inline Scene legged_front(float leg_bottom, float back = 0.005f) {
+/// face). Points every 5 mm, +-1 mm of noise, seen from (0.6, -1.6, 0.9). With `leg_width` the
+/// legs' edges are that wide instead of 3 cm (x in [0, leg_width] and [1.2 - leg_width, 1.2]; the
+/// body and the front start 1 cm further in).
+inline Scene legged_front(float leg_bottom, float back = 0.005f, float leg_width = 0.03f) {
   Scene s;
   s.sensor_origin = Eigen::Vector3d(0.6, -1.6, 0.9);
   std::uint64_t k = 0;
   for (int i = 0; i < 240; ++i) {
     const float x = 0.0025f + 0.005f * static_cast<float>(i);
-    const bool leg = x < 0.03f || x > 1.17f;
-    const bool body = !leg && (x < 0.04f || x > 1.16f);
+    const bool leg = x < leg_width || x > 1.2f - leg_width;
+    const bool body = !leg && (x < leg_width + 0.01f || x > 1.19f - leg_width);
     const float y = leg ? back : body && back > 0.0f ? 0.02f : 0.0f;
     const float z0 = leg ? leg_bottom : 0.3f;
     for (float z = 0.6975f; z > z0; z -= 0.005f, ++k)
