@@ -188,7 +188,8 @@ TEST(SlowSimulatedQuality, PureSegmentsAndSegmentCount) {
       if (custom) continue;
       // Regression floors, per scene 0.01 below the measured pure-point share (session 25, with
       // the leg strips: office 0.9770, 0.9838, 0.9669; home 0.9340, 0.9613, 0.9445, home 1 0.0034
-      // below session 24's as the cap joins a shelf's pieces otherwise; session 20 office 0.9823,
+      // below session 24's: the cap joins a shelf's pieces otherwise and a leg strip takes 105
+      // floor points; session 20 office 0.9823,
       // 0.9812, 0.9771, home 0.9458, 0.9611, 0.9392; target 0.95; session 9 office 0.976, 0.967,
       // 0.977, home 0.9415, 0.958, 0.921) and UE
       // (<= 0.047). Segment counts: the target, 30 to 120 (measured 69-118 in session 20;
